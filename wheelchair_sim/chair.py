@@ -1,0 +1,258 @@
+"""The wheelchair's body: dimensions, masses and motor limits, and the URDF made from them.
+
+A rear-wheel-drive indoor power chair: a frame with its batteries, a seat, an occupant, two drive
+wheels on continuous joints and two front swivel casters (a vertical swivel joint, a fork and a
+wheel joint each). Every number is a field of :class:`ChairSpec`; ``urdf/wheelchair.urdf`` is
+:func:`urdf_text` of the defaults (``wheelchair-sim urdf`` writes it, a test checks the committed
+file matches), so dimensions and masses are stated in one place.
+
+Frames follow REP 103/105: ``base_link`` sits on the drive-wheel axle midway between the wheels,
+x forward, y left, z up; the chair's pose is the pose of ``base_link``. Lengths in metres,
+masses in kilograms, torques in newton metres, speeds in radians per second.
+"""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import pydantic
+
+from .config import Strict
+
+Positive = pydantic.PositiveFloat
+
+
+class ChairSpec(Strict):
+    """Geometry and masses of the chair (defaults: a typical indoor power chair, 130 kg in all)."""
+
+    drive_wheel_radius: Positive = 0.17
+    drive_wheel_width: Positive = 0.08
+    track: Positive = pydantic.Field(0.56, description="distance between drive-wheel centres")
+    drive_wheel_mass: Positive = 3.0
+
+    caster_x: Positive = pydantic.Field(0.62, description="swivel axis, ahead of the drive axle")
+    caster_y: Positive = pydantic.Field(0.20, description="swivel axis, off the centre line")
+    caster_trail: Positive = pydantic.Field(0.05, description="wheel axle behind the swivel axis")
+    caster_wheel_radius: Positive = 0.10
+    caster_wheel_width: Positive = 0.05
+    caster_wheel_mass: Positive = 0.5
+    caster_fork_mass: Positive = 0.5
+
+    frame_rear: Positive = pydantic.Field(0.25, description="frame end behind the drive axle")
+    frame_front: Positive = pydantic.Field(0.80, description="footrest end ahead of the axle")
+    frame_width: Positive = 0.44
+    frame_height: Positive = 0.12
+    ground_clearance: Positive = 0.07
+    frame_mass: Positive = pydantic.Field(26.0, description="frame, electronics and batteries")
+    drive_unit_mass: Positive = pydantic.Field(12.0, description="both motors and gearboxes")
+
+    seat_width: Positive = pydantic.Field(0.65, description="seat with armrests")
+    seat_depth: Positive = 0.50
+    seat_x: float = pydantic.Field(0.12, description="seat centre ahead of the drive axle")
+    seat_height: Positive = pydantic.Field(0.50, description="seat surface above the ground")
+    seat_mass: Positive = 8.0
+
+    occupant_mass: Positive = 75.0
+    occupant_x: float = pydantic.Field(0.15, description="occupant centre of mass ahead of axle")
+    occupant_com_height: Positive = pydantic.Field(0.72, description="above the ground")
+
+    wheel_torque_limit: Positive = pydantic.Field(40.0, description="per drive wheel, N·m")
+    wheel_speed_limit: Positive = pydantic.Field(11.0, description="per drive wheel, rad/s")
+    tyre_friction: Positive = 1.0
+    caster_swivel_damping: pydantic.NonNegativeFloat = 0.02
+
+    @pydantic.model_validator(mode="after")
+    def _fits_together(self) -> "ChairSpec":
+        inner = self.track / 2 - self.drive_wheel_width / 2
+        if self.frame_width / 2 >= inner:
+            raise ValueError(
+                f"frame_width {self.frame_width} m does not fit between the drive wheels "
+                f"(inner gap {2 * inner:.3f} m)"
+            )
+        if self.ground_clearance + self.frame_height >= self.seat_height:
+            raise ValueError("seat_height must be above the frame (ground_clearance + frame_height)")
+        if self.caster_x - self.caster_trail + self.caster_wheel_radius > self.frame_front:
+            raise ValueError("the casters reach beyond frame_front")
+        if self.caster_wheel_radius >= self.drive_wheel_radius:
+            raise ValueError("caster_wheel_radius must be smaller than drive_wheel_radius")
+        return self
+
+    @property
+    def total_mass(self) -> float:
+        return (
+            self.frame_mass + self.drive_unit_mass + self.seat_mass + self.occupant_mass + 2 * self.drive_wheel_mass
+            + 2 * (self.caster_wheel_mass + self.caster_fork_mass)
+        )
+
+    @property
+    def footprint(self) -> tuple[float, float]:
+        """(length, width) of the chair seen from above, metres."""
+        length = self.frame_rear + self.frame_front
+        width = max(self.track + self.drive_wheel_width, self.seat_width)
+        return length, width
+
+
+# Link and joint names the plant looks up; a user's own URDF must use the same ones.
+BASE_LINK = "base_link"
+DRIVE_JOINTS = ("left_wheel_joint", "right_wheel_joint")
+CASTER_SWIVEL_JOINTS = ("left_caster_swivel_joint", "right_caster_swivel_joint")
+CASTER_WHEEL_JOINTS = ("left_caster_wheel_joint", "right_caster_wheel_joint")
+
+TREAD_CROWN_WIDTH = 0.01  # m, the part of a drive tyre that touches a flat floor
+TREAD_CROWN_DEPTH = 0.01  # m, how far the crown stands out of the sidewall
+
+
+def _box_inertia(mass: float, x: float, y: float, z: float) -> tuple[float, float, float]:
+    return (mass * (y * y + z * z) / 12, mass * (x * x + z * z) / 12, mass * (x * x + y * y) / 12)
+
+
+def _wheel_inertia(mass: float, radius: float, width: float) -> tuple[float, float, float]:
+    """A solid disc spinning about its own y axis (the wheel's axle)."""
+    across = mass * (3 * radius * radius + width * width) / 12
+    return (across, mass * radius * radius / 2, across)
+
+
+def _vec(*values: float) -> str:
+    return " ".join(f"{v:.6g}" for v in values)
+
+
+class _Builder:
+    def __init__(self) -> None:
+        self.robot = ET.Element("robot", name="wheelchair")
+        ET.SubElement(self.robot, "material", name="frame_grey").append(
+            ET.Element("color", rgba="0.25 0.25 0.28 1"))
+        ET.SubElement(self.robot, "material", name="seat_blue").append(
+            ET.Element("color", rgba="0.15 0.3 0.6 1"))
+        ET.SubElement(self.robot, "material", name="tyre_black").append(
+            ET.Element("color", rgba="0.05 0.05 0.05 1"))
+        ET.SubElement(self.robot, "material", name="occupant_skin").append(
+            ET.Element("color", rgba="0.8 0.6 0.45 1"))
+
+    def link(self, name: str, mass: float, inertia: tuple[float, float, float],
+             com: tuple[float, float, float] = (0, 0, 0),
+             shape: ET.Element | None = None, shape_origin: tuple[float, ...] = (0, 0, 0),
+             shape_rpy: tuple[float, ...] = (0, 0, 0), material: str = "frame_grey",
+             friction: float | None = None,
+             collisions: tuple[ET.Element, ...] | None = None) -> None:
+        """A link; ``shape`` is seen and collides, unless ``collisions`` gives other shapes."""
+        link = ET.SubElement(self.robot, "link", name=name)
+        if friction is not None:  # pybullet's URDF extension for contact properties
+            contact = ET.SubElement(link, "contact")
+            ET.SubElement(contact, "lateral_friction", value=f"{friction:.6g}")
+            ET.SubElement(contact, "rolling_friction", value="0")
+            ET.SubElement(contact, "spinning_friction", value="0")
+        inertial = ET.SubElement(link, "inertial")
+        ET.SubElement(inertial, "origin", xyz=_vec(*com), rpy="0 0 0")
+        ET.SubElement(inertial, "mass", value=f"{mass:.6g}")
+        ixx, iyy, izz = inertia
+        ET.SubElement(inertial, "inertia", ixx=f"{ixx:.6g}", ixy="0", ixz="0",
+                      iyy=f"{iyy:.6g}", iyz="0", izz=f"{izz:.6g}")
+        if shape is None:
+            return
+        elements = [("visual", shape)]
+        elements += [("collision", part) for part in (collisions if collisions else (shape,))]
+        for tag, geometry_shape in elements:
+            element = ET.SubElement(link, tag)
+            ET.SubElement(element, "origin", xyz=_vec(*shape_origin), rpy=_vec(*shape_rpy))
+            geometry = ET.SubElement(element, "geometry")
+            geometry.append(geometry_shape)
+            if tag == "visual":
+                ET.SubElement(element, "material", name=material)
+
+    def joint(self, name: str, kind: str, parent: str, child: str,
+              xyz: tuple[float, float, float], axis: tuple[float, float, float] | None = None,
+              effort: float | None = None, velocity: float | None = None,
+              damping: float | None = None, friction: float = 0.0) -> None:
+        joint = ET.SubElement(self.robot, "joint", name=name, type=kind)
+        ET.SubElement(joint, "parent", link=parent)
+        ET.SubElement(joint, "child", link=child)
+        ET.SubElement(joint, "origin", xyz=_vec(*xyz), rpy="0 0 0")
+        if axis is not None:
+            ET.SubElement(joint, "axis", xyz=_vec(*axis))
+        if effort is not None:
+            ET.SubElement(joint, "limit", effort=f"{effort:.6g}", velocity=f"{velocity:.6g}")
+        if damping is not None:
+            ET.SubElement(joint, "dynamics", damping=f"{damping:.6g}", friction=f"{friction:.6g}")
+
+
+def _box(x: float, y: float, z: float) -> ET.Element:
+    return ET.Element("box", size=_vec(x, y, z))
+
+
+def _cylinder(radius: float, length: float) -> ET.Element:
+    return ET.Element("cylinder", radius=f"{radius:.6g}", length=f"{length:.6g}")
+
+
+def urdf_text(spec: ChairSpec | None = None) -> str:
+    """The URDF of a chair built to ``spec`` (defaults when None), as XML text."""
+    s = spec or ChairSpec()
+    b = _Builder()
+    r = s.drive_wheel_radius
+    axle_height = r  # base_link sits on the axle, the axle sits r above flat ground
+    upright = (math.pi / 2, 0, 0)  # URDF cylinders run along z; a wheel's axle is y
+
+    # base_link is the drive unit (motors and gearboxes on the axle) with its centre of mass on
+    # its origin, so pybullet's base pose (the base's centre of mass) is the chair's pose.
+    motor_size = (0.16, s.track - s.drive_wheel_width - 0.02, 0.12)
+    b.link(BASE_LINK, s.drive_unit_mass, _box_inertia(s.drive_unit_mass, *motor_size))
+
+    # Frame: a box from the rear bumper to the footrest, ground_clearance above the floor.
+    length = s.frame_rear + s.frame_front
+    frame_centre = ((s.frame_front - s.frame_rear) / 2, 0,
+                    s.ground_clearance + s.frame_height / 2 - axle_height)
+    b.link("frame", s.frame_mass, _box_inertia(s.frame_mass, length, s.frame_width, s.frame_height),
+           shape=_box(length, s.frame_width, s.frame_height))
+    b.joint("frame_joint", "fixed", BASE_LINK, "frame", frame_centre)
+
+    seat_thickness = 0.08
+    seat_centre = (s.seat_x, 0, s.seat_height - seat_thickness / 2 - axle_height)
+    b.link("seat", s.seat_mass, _box_inertia(s.seat_mass, s.seat_depth, s.seat_width, seat_thickness),
+           com=(0, 0, 0), shape=_box(s.seat_depth, s.seat_width, seat_thickness),
+           material="seat_blue")
+    b.joint("seat_joint", "fixed", BASE_LINK, "seat", seat_centre)
+
+    # Occupant: a seated adult as one box from the seat up to the shoulders, mass at its centre.
+    body = (0.40, 0.42, 2 * (s.occupant_com_height - s.seat_height))
+    occupant_centre = (s.occupant_x, 0, s.occupant_com_height - axle_height)
+    b.link("occupant", s.occupant_mass, _box_inertia(s.occupant_mass, *body),
+           shape=_box(*body), material="occupant_skin")
+    b.joint("occupant_joint", "fixed", BASE_LINK, "occupant", occupant_centre)
+
+    for side, sign, joint in (("left", 1, DRIVE_JOINTS[0]), ("right", -1, DRIVE_JOINTS[1])):
+        wheel = f"{side}_wheel"
+        b.link(wheel, s.drive_wheel_mass, _wheel_inertia(s.drive_wheel_mass, r, s.drive_wheel_width),
+               shape=_cylinder(r, s.drive_wheel_width), shape_rpy=upright, material="tyre_black",
+               friction=s.tyre_friction,
+               # The tread's crown meets the floor on the wheel's mid-plane, as a round-profile
+               # tyre does; a flat cylinder would stand on one edge, shifting the track by half
+               # a tyre width. The full-width sidewall, a little smaller, meets obstacles.
+               collisions=(_cylinder(r, TREAD_CROWN_WIDTH),
+                           _cylinder(r - TREAD_CROWN_DEPTH, s.drive_wheel_width)))
+        b.joint(joint, "continuous", BASE_LINK, wheel, (0, sign * s.track / 2, 0), axis=(0, 1, 0),
+                effort=s.wheel_torque_limit, velocity=s.wheel_speed_limit, damping=0.0)
+
+    caster_r = s.caster_wheel_radius
+    swivel_height = 0.5 * (axle_height - caster_r)  # bearing above the drive axle, relative to it
+    for index, (side, sign) in enumerate((("left", 1), ("right", -1))):
+        fork, wheel = f"{side}_caster_fork", f"{side}_caster_wheel"
+        b.link(fork, s.caster_fork_mass, _box_inertia(s.caster_fork_mass, 0.06, 0.06, 0.1),
+               com=(-s.caster_trail / 2, 0, -swivel_height / 2))
+        b.joint(CASTER_SWIVEL_JOINTS[index], "continuous", BASE_LINK, fork,
+                (s.caster_x, sign * s.caster_y, swivel_height), axis=(0, 0, 1),
+                damping=s.caster_swivel_damping)
+        b.link(wheel, s.caster_wheel_mass,
+               _wheel_inertia(s.caster_wheel_mass, caster_r, s.caster_wheel_width),
+               shape=_cylinder(caster_r, s.caster_wheel_width), shape_rpy=upright,
+               material="tyre_black", friction=s.tyre_friction,
+               # A caster's tyre has a round profile: one contact point, so it swivels freely
+               # (a flat cylinder's line contact would resist the swivel like a brake).
+               collisions=(ET.Element("sphere", radius=f"{caster_r:.6g}"),))
+        b.joint(CASTER_WHEEL_JOINTS[index], "continuous", fork, wheel,
+                (-s.caster_trail, 0, caster_r - axle_height - swivel_height), axis=(0, 1, 0),
+                damping=0.0)
+
+    ET.indent(b.robot, space="  ")
+    header = ("<?xml version=\"1.0\"?>\n"
+              "<!-- Generated by `wheelchair-sim urdf` from wheelchair_sim.chair.ChairSpec; "
+              "edit the spec, not this file. -->\n")
+    return header + ET.tostring(b.robot, encoding="unicode") + "\n"

@@ -1,0 +1,381 @@
+"""The plant: the wheelchair in its world, in pybullet, with its motors and sensors.
+
+The plant is what a node owns to stand in for the real chair (no CAN in here). It holds one
+pybullet physics client with a floor, the static obstacles of a :class:`~wheelchair_sim.world.World`
+and the chair's URDF, and advances it in fixed steps (240 Hz by default, headless ``DIRECT``
+unless a GUI is asked for).
+
+- **Motors**: one :class:`~wheelchair_sim.motor.MotorController` per drive wheel (speed
+  set-point, the URDF's speed and torque limits, an acceleration ramp), applied through
+  pybullet's velocity motor with the torque limit as its maximum force. The casters' joints
+  have their default motors switched off, so they swivel and roll freely.
+- **Sensors**: wheel encoders and an IMU (:mod:`wheelchair_sim.sensors`), seeded.
+- **Ground truth**: the pose and body-frame velocity of ``base_link``, for metrics only.
+- **Obstacles**: the contacts between the chair and each obstacle, and the clearance (closest
+  distance) to each, from pybullet's contact and closest-point queries.
+
+Drive geometry (wheel radius, track, motor limits) is read from the loaded URDF, so a user's own
+URDF with the same joint names (:mod:`wheelchair_sim.chair`) works unchanged.
+"""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+import pydantic
+
+from .chair import BASE_LINK, CASTER_SWIVEL_JOINTS, CASTER_WHEEL_JOINTS, DRIVE_JOINTS
+from .config import ConfigError, Strict
+from .motor import MotorConfig, MotorController, SetPointRejected
+from .resources import urdf_path
+from .sensors import EncoderConfig, Imu, ImuConfig, ImuSample, encoder_ticks
+from .world import Box, Cylinder, Wall, World
+
+GRAVITY = 9.81
+
+
+class PlantConfig(Strict):
+    """Physics and sensor settings of a plant."""
+
+    urdf: Path | None = pydantic.Field(None, description="chair URDF; None: the shipped one")
+    physics_rate_hz: pydantic.PositiveFloat = 240.0
+    gui: bool = False
+    seed: int = 0
+    settle_time: pydantic.NonNegativeFloat = pydantic.Field(
+        0.5, description="s the chair settles on its wheels before time zero")
+    clearance_range: pydantic.PositiveFloat = pydantic.Field(
+        5.0, description="m; obstacles further away report an infinite clearance")
+    motor: MotorConfig = MotorConfig()
+    encoder: EncoderConfig = EncoderConfig()
+    imu: ImuConfig = ImuConfig()
+
+
+@dataclass(frozen=True)
+class DriveGeometry:
+    """What the drive needs to know of the chair, read off its URDF (metres, rad/s, N·m)."""
+
+    wheel_radius: float
+    track: float
+    wheel_speed_limit: float
+    wheel_torque_limit: float
+    mass: float
+
+
+@dataclass(frozen=True)
+class GroundTruth:
+    """The chair's true state: ``base_link`` pose in the world frame, velocity in its own.
+
+    ``x``, ``y`` in metres, ``theta`` in radians in (−π, π]; ``v`` forward and ``v_lateral``
+    leftward speed in m/s, ``omega`` yaw rate in rad/s; ``time`` in seconds of simulated time.
+    """
+
+    time: float
+    x: float
+    y: float
+    theta: float
+    v: float
+    v_lateral: float
+    omega: float
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A point where the chair touches an obstacle; ``normal_force`` in newtons."""
+
+    obstacle: str
+    link: str
+    position: tuple[float, float, float]
+    normal_force: float
+
+
+class PlantError(RuntimeError):
+    """The plant could not be built (a URDF that pybullet cannot load, missing joints)."""
+
+
+def _check_urdf(path: Path) -> None:
+    """Fail with the file named before pybullet prints its own terse error."""
+    if not path.is_file():
+        raise ConfigError(f"{path}: URDF file not found")
+    try:
+        robot = ET.parse(path).getroot()
+    except ET.ParseError as error:
+        raise ConfigError(f"{path}: not valid XML ({error})") from None
+    joints = {joint.get("name") for joint in robot.iter("joint")}
+    for name in (*DRIVE_JOINTS, *CASTER_SWIVEL_JOINTS, *CASTER_WHEEL_JOINTS):
+        if name not in joints:
+            raise ConfigError(f"{path}: joint {name!r} missing (see wheelchair_sim.chair)")
+    for link in robot.iter("link"):
+        if link.find("inertial") is None:
+            raise ConfigError(f"{path}: link {link.get('name')!r} has no <inertial>")
+
+
+class Plant:
+    """The wheelchair in a world. Build it, command wheel speeds, :meth:`step`, read sensors."""
+
+    def __init__(self, world: World | None = None, config: PlantConfig | None = None) -> None:
+        self.world = world or World()
+        self.config = config or PlantConfig()
+        self.dt = 1.0 / self.config.physics_rate_hz
+        self.urdf = Path(self.config.urdf) if self.config.urdf else urdf_path()
+        _check_urdf(self.urdf)
+        rng = np.random.default_rng(self.config.seed)
+        self._client = pb.connect(pb.GUI if self.config.gui else pb.DIRECT)
+        if self._client < 0:
+            raise PlantError("pybullet could not start a physics client")
+        try:
+            self._build()
+        except BaseException:
+            self.close()
+            raise
+        self.steps = 0
+        self._settle()
+        self.imu = Imu(self.config.imu, rng)
+
+    # -- building ---------------------------------------------------------------------------
+
+    def _build(self) -> None:
+        c = self._client
+        pb.resetSimulation(physicsClientId=c)
+        pb.setGravity(0, 0, -GRAVITY, physicsClientId=c)
+        pb.setTimeStep(self.dt, physicsClientId=c)
+        floor_shape = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=c)
+        floor_visual = pb.createVisualShape(pb.GEOM_BOX, halfExtents=[50, 50, 0.001],
+                                            rgbaColor=[0.82, 0.8, 0.75, 1], physicsClientId=c)
+        self.floor = pb.createMultiBody(0, floor_shape, floor_visual, physicsClientId=c)
+        pb.changeDynamics(self.floor, -1, lateralFriction=self.world.floor.friction,
+                          physicsClientId=c)
+        self.obstacles: dict[int, str] = {}
+        for obstacle in self.world.obstacles:
+            self.obstacles[self._add_obstacle(obstacle)] = obstacle.name
+
+        start = self.world.start
+        self.geometry = self._read_geometry()
+        position = [start.x, start.y, self.geometry.wheel_radius + 0.002]
+        orientation = pb.getQuaternionFromEuler([0, 0, start.theta])
+        self.chair = pb.loadURDF(str(self.urdf), position, orientation,
+                                 flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_USE_IMPLICIT_CYLINDER, physicsClientId=c)
+        self._joints = {pb.getJointInfo(self.chair, j, physicsClientId=c)[1].decode(): j
+                        for j in range(pb.getNumJoints(self.chair, physicsClientId=c))}
+        self._link_names = {-1: BASE_LINK} | {
+            j: pb.getJointInfo(self.chair, j, physicsClientId=c)[12].decode()
+            for j in self._joints.values()}
+        self._drive = [self._joints[name] for name in DRIVE_JOINTS]
+        passive = [self._joints[name] for name in (*CASTER_SWIVEL_JOINTS, *CASTER_WHEEL_JOINTS)]
+        pb.setJointMotorControlArray(self.chair, passive, pb.VELOCITY_CONTROL,
+                                     targetVelocities=[0.0] * len(passive),
+                                     forces=[0.0] * len(passive), physicsClientId=c)
+        g = self.geometry
+        ramp = self.config.motor.acceleration_ramp
+        self.motors = tuple(MotorController(side, g.wheel_speed_limit, g.wheel_torque_limit, ramp)
+                            for side in ("left", "right"))
+        self._applied = (math.nan, math.nan)
+
+    def _add_obstacle(self, obstacle: Box | Cylinder | Wall) -> int:
+        c = self._client
+        if isinstance(obstacle, Wall):
+            obstacle = obstacle.as_box()
+        if isinstance(obstacle, Box):
+            half = [s / 2 for s in obstacle.size]
+            shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=c)
+            visual = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half,
+                                          rgbaColor=[0.75, 0.45, 0.2, 1], physicsClientId=c)
+            height, yaw = obstacle.size[2], obstacle.yaw
+        else:
+            shape = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=obstacle.radius,
+                                            height=obstacle.height, physicsClientId=c)
+            visual = pb.createVisualShape(pb.GEOM_CYLINDER, radius=obstacle.radius,
+                                          length=obstacle.height,
+                                          rgbaColor=[0.6, 0.2, 0.2, 1], physicsClientId=c)
+            height, yaw = obstacle.height, 0.0
+        return pb.createMultiBody(0, shape, visual, [obstacle.x, obstacle.y, height / 2],
+                                  pb.getQuaternionFromEuler([0, 0, yaw]), physicsClientId=c)
+
+    def _read_geometry(self) -> DriveGeometry:
+        """Wheel radius, track, limits and mass from the URDF text (before pybullet has it)."""
+        robot = ET.parse(self.urdf).getroot()
+        joints = {j.get("name"): j for j in robot.iter("joint")}
+        links = {link.get("name"): link for link in robot.iter("link")}
+
+        def number(element: ET.Element | None, attribute: str, what: str) -> float:
+            text = None if element is None else element.get(attribute)
+            try:
+                value = float(text)  # type: ignore[arg-type]
+            except (TypeError, ValueError):
+                raise ConfigError(f"{self.urdf}: {what}: {attribute!r} missing or not a number") from None
+            if not math.isfinite(value) or value <= 0:
+                raise ConfigError(f"{self.urdf}: {what}: {attribute} must be positive (got {text})")
+            return value
+
+        def origin_y(joint: ET.Element) -> float:
+            xyz = (joint.find("origin").get("xyz") if joint.find("origin") is not None else "0 0 0")
+            return float(xyz.split()[1])
+
+        left, right = (joints[name] for name in DRIVE_JOINTS)
+        wheel = links[left.find("child").get("link")]
+        cylinder = wheel.find("collision/geometry/cylinder")
+        limits = [joint.find("limit") for joint in (left, right)]
+        return DriveGeometry(
+            wheel_radius=number(cylinder, "radius", f"link {wheel.get('name')!r} collision cylinder"),
+            track=abs(origin_y(left) - origin_y(right)),
+            wheel_speed_limit=min(number(limit, "velocity", "drive joint <limit>") for limit in limits),
+            wheel_torque_limit=min(number(limit, "effort", "drive joint <limit>") for limit in limits),
+            mass=sum(number(link.find("inertial/mass"), "value", f"link {link.get('name')!r} mass")
+                     for link in links.values()),
+        )
+
+    def _settle(self) -> None:
+        """Let the chair come to rest on its wheels, then start the clock and the encoders."""
+        for _ in range(round(self.config.settle_time / self.dt)):
+            self._apply_motors()
+            pb.stepSimulation(physicsClientId=self._client)
+        self._encoder_zero = self._wheel_angles()
+        self._velocity = self._base_velocity()
+
+    # -- commanding and stepping -----------------------------------------------------------
+
+    def set_wheel_speeds(self, left: float, right: float) -> tuple[float, float]:
+        """New wheel-speed set-points (rad/s, forward positive); returns those in force.
+
+        A set-point that is not finite raises :class:`~wheelchair_sim.motor.SetPointRejected`
+        and neither wheel's set-point changes; one beyond the speed limit is clamped.
+        """
+        for value, motor in zip((left, right), self.motors):
+            try:
+                if not math.isfinite(float(value)):
+                    raise ValueError
+            except (TypeError, ValueError):
+                motor.rejected += 1
+                raise SetPointRejected(
+                    f"wheel speed set-point {value!r} for the {motor.name} wheel is not a finite "
+                    "number; both set-points left unchanged") from None
+        return tuple(motor.command(value) for value, motor in zip((left, right), self.motors))
+
+    def stop(self) -> None:
+        """Both set-points to zero: the motors ramp down and hold the chair."""
+        for motor in self.motors:
+            motor.stop()
+
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the plant was built (after settling)."""
+        return self.steps * self.dt
+
+    def step(self, count: int = 1) -> None:
+        """Advance the physics by ``count`` fixed steps."""
+        c = self._client
+        imu = self.imu
+        for _ in range(count):
+            self._apply_motors()
+            pb.stepSimulation(physicsClientId=c)
+            self.steps += 1
+            _, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=c)
+            velocity, rate = pb.getBaseVelocity(self.chair, physicsClientId=c)
+            r = pb.getMatrixFromQuaternion(orientation)  # row-major world-from-body rotation
+            previous, self._velocity = self._velocity, velocity
+            ax = (velocity[0] - previous[0]) / self.dt
+            ay = (velocity[1] - previous[1]) / self.dt
+            az = (velocity[2] - previous[2]) / self.dt + GRAVITY
+            imu.accumulate(
+                r[2] * rate[0] + r[5] * rate[1] + r[8] * rate[2],
+                r[0] * ax + r[3] * ay + r[6] * az,
+                r[1] * ax + r[4] * ay + r[7] * az,
+            )
+
+    def _apply_motors(self) -> None:
+        targets = tuple(motor.advance(self.dt) for motor in self.motors)
+        if targets != self._applied:
+            self._applied = targets
+            torque = [motor.torque_limit for motor in self.motors]
+            pb.setJointMotorControlArray(self.chair, self._drive, pb.VELOCITY_CONTROL,
+                                         targetVelocities=list(targets), forces=torque,
+                                         physicsClientId=self._client)
+
+    # -- sensors and truth -------------------------------------------------------------------
+
+    def _wheel_angles(self) -> tuple[float, float]:
+        states = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
+        return states[0][0], states[1][0]
+
+    def _base_velocity(self) -> tuple[float, float, float]:
+        return pb.getBaseVelocity(self.chair, physicsClientId=self._client)[0]
+
+    def wheel_angles(self) -> tuple[float, float]:
+        """True wheel angles since power-on (rad, forward positive)."""
+        (left, right), (l0, r0) = self._wheel_angles(), self._encoder_zero
+        return left - l0, right - r0
+
+    def wheel_speeds(self) -> tuple[float, float]:
+        """True wheel angular speeds (rad/s, forward positive)."""
+        states = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
+        return states[0][1], states[1][1]
+
+    def encoder_ticks(self) -> tuple[int, int]:
+        """Left and right encoder counts, quantised to whole ticks."""
+        ticks = self.config.encoder.ticks_per_rev
+        return tuple(encoder_ticks(angle, ticks) for angle in self.wheel_angles())
+
+    def imu_sample(self) -> ImuSample:
+        """The IMU reading: the mean over the steps since the last call, with noise and bias."""
+        return self.imu.sample(self.time)
+
+    @property
+    def truth(self) -> GroundTruth:
+        """Ground-truth pose and velocity of ``base_link`` (for metrics, never for the bus)."""
+        c = self._client
+        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=c)
+        velocity, rate = pb.getBaseVelocity(self.chair, physicsClientId=c)
+        r = pb.getMatrixFromQuaternion(orientation)
+        return GroundTruth(
+            time=self.time, x=position[0], y=position[1],
+            theta=math.atan2(r[3], r[0]),
+            v=r[0] * velocity[0] + r[3] * velocity[1] + r[6] * velocity[2],
+            v_lateral=r[1] * velocity[0] + r[4] * velocity[1] + r[7] * velocity[2],
+            omega=r[2] * rate[0] + r[5] * rate[1] + r[8] * rate[2],
+        )
+
+    # -- obstacles ---------------------------------------------------------------------------
+
+    def contacts(self) -> list[Contact]:
+        """Every point where the chair touches an obstacle now."""
+        found = []
+        for body, name in self.obstacles.items():
+            for point in pb.getContactPoints(self.chair, body, physicsClientId=self._client):
+                found.append(Contact(obstacle=name, link=self._link_names[point[3]],
+                                     position=tuple(point[5]), normal_force=point[9]))
+        return found
+
+    def clearances(self) -> dict[str, float]:
+        """Closest distance from the chair to each obstacle, metres (negative: penetrating;
+        ``inf``: further than ``clearance_range``)."""
+        result = {}
+        for body, name in self.obstacles.items():
+            points = pb.getClosestPoints(self.chair, body, self.config.clearance_range,
+                                         physicsClientId=self._client)
+            result[name] = min((point[8] for point in points), default=math.inf)
+        return result
+
+    def min_clearance(self) -> float:
+        """Distance to the nearest obstacle, metres (``inf`` with none in range)."""
+        return min(self.clearances().values(), default=math.inf)
+
+    # -- lifetime ----------------------------------------------------------------------------
+
+    @property
+    def client(self) -> int:
+        """The pybullet physics client id (for rendering and debugging)."""
+        return self._client
+
+    def close(self) -> None:
+        if self._client is not None and self._client >= 0 and pb.isConnected(self._client):
+            pb.disconnect(self._client)
+        self._client = -1
+
+    def __enter__(self) -> "Plant":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

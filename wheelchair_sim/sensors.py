@@ -1,0 +1,132 @@
+"""The chair's sensors as a real chair has them: wheel encoders and a planar IMU.
+
+Both are plain models fed with ground truth by the plant; neither knows pybullet.
+
+Encoder
+    An incremental encoder on each drive wheel: ``ticks_per_rev`` counts per wheel revolution,
+    counting up when the wheel turns the chair forward. The count is the wheel angle quantised
+    down (floor) to whole ticks, an unbounded signed integer.
+
+IMU
+    A MEMS IMU on ``base_link`` (the drive axle midpoint) reporting, in the body frame
+    (REP 103: x forward, y left, z up):
+
+    - yaw rate ``ω_z`` (rad/s, counter-clockwise positive);
+    - forward and lateral specific force ``f_x``, ``f_y`` (m/s²), i.e. ``Rᵀ (a − g)`` with
+      ``g = (0, 0, −9.81)``, so a tilted chair sees gravity, as a real accelerometer does.
+
+    Like a real part behind its decimation filter, each sample is the mean of the true values
+    over the physics steps since the previous sample (integrate and dump), plus
+
+    - a bias: a constant ``*_bias`` and, optionally, a random walk of ``*_bias_walk``
+      (units per √s), both seeded;
+    - white noise of spectral density ``*_noise_density`` (units per √Hz); a sample at rate
+      ``f`` carries a standard deviation of ``density · √f``;
+    - quantisation to the part's resolution (``*_resolution``, one LSB; 0 = none).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pydantic
+
+from .config import Strict
+
+NonNegative = pydantic.NonNegativeFloat
+
+
+class EncoderConfig(Strict):
+    ticks_per_rev: pydantic.PositiveInt = 4096
+
+
+class ImuConfig(Strict):
+    """A consumer MEMS IMU (figures of a typical 16-bit part, gyro ±500 °/s, accel ±4 g)."""
+
+    rate_hz: pydantic.PositiveFloat = 100.0
+    gyro_noise_density: NonNegative = pydantic.Field(8.7e-5, description="rad/s/√Hz (0.005 °/s/√Hz)")
+    gyro_bias: float = pydantic.Field(1.5e-5, description="rad/s (about 3 °/h)")
+    gyro_bias_walk: NonNegative = pydantic.Field(0.0, description="rad/s/√s")
+    gyro_resolution: NonNegative = pydantic.Field(2.66e-4, description="rad/s per LSB")
+    accel_noise_density: NonNegative = pydantic.Field(1.5e-3, description="m/s²/√Hz (150 µg/√Hz)")
+    accel_bias: float = pydantic.Field(0.02, description="m/s², both axes")
+    accel_bias_walk: NonNegative = pydantic.Field(0.0, description="m/s²/√s")
+    accel_resolution: NonNegative = pydantic.Field(1.2e-3, description="m/s² per LSB")
+
+    def noiseless(self) -> "ImuConfig":
+        """The same part with no noise and no bias (quantisation stays)."""
+        return self.model_copy(update=dict(
+            gyro_noise_density=0.0, gyro_bias=0.0, gyro_bias_walk=0.0,
+            accel_noise_density=0.0, accel_bias=0.0, accel_bias_walk=0.0))
+
+    @property
+    def gyro_sigma(self) -> float:
+        """Standard deviation of the gyro's white noise on one sample, rad/s."""
+        return self.gyro_noise_density * math.sqrt(self.rate_hz)
+
+    @property
+    def accel_sigma(self) -> float:
+        """Standard deviation of the accelerometer's white noise on one sample, m/s²."""
+        return self.accel_noise_density * math.sqrt(self.rate_hz)
+
+
+def encoder_ticks(wheel_angle: float, ticks_per_rev: int) -> int:
+    """The count of an encoder whose wheel has turned ``wheel_angle`` radians since zero."""
+    return math.floor(wheel_angle * ticks_per_rev / (2 * math.pi))
+
+
+def quantise(value: float, resolution: float) -> float:
+    """``value`` rounded to the nearest multiple of ``resolution`` (unchanged when 0)."""
+    return round(value / resolution) * resolution if resolution > 0 else value
+
+
+@dataclass(frozen=True)
+class ImuSample:
+    """One IMU reading in the body frame; ``time`` is the simulated time of the sample, s."""
+
+    time: float
+    yaw_rate: float
+    accel_forward: float
+    accel_lateral: float
+
+
+class Imu:
+    """Integrate-and-dump IMU model; the plant calls :meth:`accumulate` once per physics step."""
+
+    def __init__(self, config: ImuConfig, rng: np.random.Generator) -> None:
+        self.config = config
+        self._rng = rng
+        self._gyro_bias = config.gyro_bias
+        self._accel_bias = np.array([config.accel_bias, config.accel_bias])
+        self._sums = [0.0, 0.0, 0.0]
+        self._steps = 0
+
+    def accumulate(self, yaw_rate: float, accel_forward: float, accel_lateral: float) -> None:
+        """Add one physics step's true values."""
+        sums = self._sums
+        sums[0] += yaw_rate
+        sums[1] += accel_forward
+        sums[2] += accel_lateral
+        self._steps += 1
+
+    def sample(self, time: float) -> ImuSample:
+        """The reading due now: the mean since the last sample, with bias, noise and LSB."""
+        c = self.config
+        steps = max(self._steps, 1)
+        yaw_rate, forward, lateral = (total / steps for total in self._sums)
+        self._sums = [0.0, 0.0, 0.0]
+        self._steps = 0
+        period = 1.0 / c.rate_hz
+        if c.gyro_bias_walk:
+            self._gyro_bias += c.gyro_bias_walk * math.sqrt(period) * self._rng.standard_normal()
+        if c.accel_bias_walk:
+            self._accel_bias += c.accel_bias_walk * math.sqrt(period) * self._rng.standard_normal(2)
+        gyro_noise = c.gyro_sigma * self._rng.standard_normal() if c.gyro_sigma else 0.0
+        accel_noise = c.accel_sigma * self._rng.standard_normal(2) if c.accel_sigma else (0.0, 0.0)
+        return ImuSample(
+            time=time,
+            yaw_rate=quantise(yaw_rate + self._gyro_bias + gyro_noise, c.gyro_resolution),
+            accel_forward=quantise(forward + self._accel_bias[0] + accel_noise[0], c.accel_resolution),
+            accel_lateral=quantise(lateral + self._accel_bias[1] + accel_noise[1], c.accel_resolution),
+        )
