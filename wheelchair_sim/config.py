@@ -25,21 +25,28 @@ class Strict(pydantic.BaseModel):
     model_config = pydantic.ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
 
-def field_path(location: tuple[Any, ...]) -> str:
-    """``('obstacles', 2, 'box', 'size')`` -> ``obstacles.2.size`` (union tags left out)."""
-    return ".".join(str(part) for part in location if not _is_union_tag(part)) or "<top level>"
+def field_path(location: tuple[Any, ...], data: Any = None) -> str:
+    """``('obstacles', 2, 'box', 'size')`` -> ``obstacles.2.size``.
+
+    pydantic puts the chosen member of a tagged union into the location (``'box'`` above),
+    which the user never wrote; walking the user's own data drops such parts.
+    """
+    parts, node = [], data
+    for part in location:
+        if isinstance(part, str) and isinstance(node, dict) and part not in node:
+            continue  # a union tag, not a key of the user's data
+        parts.append(str(part))
+        try:
+            node = node[part] if node is not None else None
+        except (KeyError, IndexError, TypeError):
+            node = None
+    return ".".join(parts) or "<top level>"
 
 
-def _is_union_tag(part: Any) -> bool:
-    # pydantic puts the chosen member of a tagged union in the location, e.g. 'box' or
-    # 'function-after[...]'; a user never wrote those.
-    return isinstance(part, str) and (part.startswith(("function-", "tagged-union[")) or "[" in part)
-
-
-def describe(error: pydantic.ValidationError, source: str) -> ConfigError:
+def describe(error: pydantic.ValidationError, source: str, data: Any = None) -> ConfigError:
     """One readable ConfigError from a pydantic ValidationError, naming ``source``."""
     lines = [
-        f"{source}: {field_path(item['loc'])}: {item['msg']}"
+        f"{source}: {field_path(item['loc'], data)}: {item['msg']}"
         + (f" (got {item['input']!r})" if _short(item.get("input")) else "")
         for item in error.errors()
     ]
@@ -55,7 +62,7 @@ def validate(model: type[Model], data: Any, source: str = "<configuration>") -> 
     try:
         return model.model_validate(data)
     except pydantic.ValidationError as error:
-        raise describe(error, source) from None
+        raise describe(error, source, data) from None
 
 
 def load(model: type[Model], path: str | Path) -> Model:

@@ -70,7 +70,8 @@ class GroundTruth:
     """The chair's true state: ``base_link`` pose in the world frame, velocity in its own.
 
     ``x``, ``y`` in metres, ``theta`` in radians in (−π, π]; ``v`` forward and ``v_lateral``
-    leftward speed in m/s, ``omega`` yaw rate in rad/s; ``time`` in seconds of simulated time.
+    leftward speed in m/s, ``omega`` yaw rate in rad/s; ``time`` in seconds of simulated time;
+    ``roll`` and ``pitch`` in radians (pitch negative when the front lifts).
     """
 
     time: float
@@ -80,6 +81,8 @@ class GroundTruth:
     v: float
     v_lateral: float
     omega: float
+    roll: float = 0.0
+    pitch: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -335,6 +338,7 @@ class Plant:
             v=r[0] * velocity[0] + r[3] * velocity[1] + r[6] * velocity[2],
             v_lateral=r[1] * velocity[0] + r[4] * velocity[1] + r[7] * velocity[2],
             omega=r[2] * rate[0] + r[5] * rate[1] + r[8] * rate[2],
+            roll=math.atan2(r[7], r[8]), pitch=math.asin(max(-1.0, min(1.0, -r[6]))),
         )
 
     # -- obstacles ---------------------------------------------------------------------------
