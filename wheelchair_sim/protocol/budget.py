@@ -1,0 +1,112 @@
+"""Bus budget of the default message set: frames per second and worst-case bus load.
+
+A classic frame with an 11-bit identifier and ``n`` data bytes takes at most
+``34 + 8n + 13 + floor((34 + 8n - 1) / 4)`` bit times: 34 bits of header that bit stuffing can
+touch, the data, 13 bits of CRC delimiter, ACK, end of frame and interframe space, and one
+stuff bit per 4 stuffable bits in the worst case (Davis, Burns, Bril, Lukkien 2007,
+"Controller Area Network (CAN) schedulability analysis: refuted, revisited and revised").
+For 8 bytes that is 135 bits.
+
+Cyclic messages come from their DBC cycle time, one sender each, except HEARTBEAT from every
+node; ESTOP is an event and not counted. With a key, every node also sends one SECOC_SYNC per
+command link per sync period.
+
+Run ``python -m wheelchair_sim.protocol.budget`` (``--json`` for one JSON line).
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+
+from . import dbc
+from .messages import Heartbeat
+
+BITRATES = (500_000, 125_000)
+DEFAULT_NODES = 4  # navigation controller, joystick driver, plant, estimator
+DEFAULT_COMMAND_LINKS = 6  # ESTOP from each of the 4 nodes, WHEEL_CMD, JOYSTICK
+LOAD_LIMIT_500K = 0.40
+
+
+def worst_case_frame_bits(data_bytes: int) -> int:
+    """Bit times of a standard-identifier data frame with worst-case stuffing, interframe space included."""
+    stuffable = 34 + 8 * data_bytes
+    return stuffable + 13 + (stuffable - 1) // 4
+
+
+@dataclasses.dataclass(frozen=True)
+class Line:
+    message: str
+    period: float  # s
+    senders: int
+    frames_per_second: float
+    bits_per_frame: int
+
+    @property
+    def bits_per_second(self) -> float:
+        return self.frames_per_second * self.bits_per_frame
+
+
+def budget(nodes: int = DEFAULT_NODES, authenticated: bool = False, sync_period: float = 1.0,
+           command_links: int = DEFAULT_COMMAND_LINKS, catalog: dbc.MessageCatalog | None = None) -> list[Line]:
+    catalog = catalog or dbc.default_catalog()
+    lines = []
+    for spec in catalog:
+        if spec.name == "SECOC_SYNC":
+            if authenticated:
+                lines.append(Line(spec.name, sync_period, command_links, command_links / sync_period,
+                                  worst_case_frame_bits(spec.length)))
+            continue
+        if spec.cycle_time is None:
+            continue
+        senders = nodes if spec.name == Heartbeat.MESSAGE else 1
+        lines.append(Line(spec.name, spec.cycle_time, senders, senders / spec.cycle_time,
+                          worst_case_frame_bits(spec.length)))
+    return lines
+
+
+def load(lines: list[Line], bitrate: int) -> float:
+    """Fraction of the bus's bit times taken, worst case."""
+    return sum(line.bits_per_second for line in lines) / bitrate
+
+
+def summary(nodes: int = DEFAULT_NODES, authenticated: bool = False) -> dict:
+    lines = budget(nodes, authenticated)
+    return {
+        "nodes": nodes,
+        "authenticated": authenticated,
+        "frames_per_second": sum(line.frames_per_second for line in lines),
+        "bits_per_second": sum(line.bits_per_second for line in lines),
+        **{f"load_{rate // 1000}k": load(lines, rate) for rate in BITRATES},
+    }
+
+
+def report(nodes: int = DEFAULT_NODES, authenticated: bool = False) -> str:
+    lines = budget(nodes, authenticated)
+    rows = [f"{'message':<14}{'period':>9}{'senders':>9}{'frames/s':>10}{'bits/frame':>12}{'bit/s':>10}"]
+    for line in lines:
+        rows.append(f"{line.message:<14}{line.period * 1000:>7.0f}ms{line.senders:>9}"
+                    f"{line.frames_per_second:>10.1f}{line.bits_per_frame:>12}{line.bits_per_second:>10.0f}")
+    total = summary(nodes, authenticated)
+    rows.append(f"{'total':<14}{'':>9}{'':>9}{total['frames_per_second']:>10.1f}{'':>12}"
+                f"{total['bits_per_second']:>10.0f}")
+    for rate in BITRATES:
+        rows.append(f"worst-case bus load at {rate // 1000} kbit/s: {100 * total[f'load_{rate // 1000}k']:.1f} %")
+    return "\n".join(rows)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m wheelchair_sim.protocol.budget", description=__doc__.split("\n")[0])
+    parser.add_argument("--nodes", type=int, default=DEFAULT_NODES, help="nodes sending HEARTBEAT")
+    parser.add_argument("--authenticated", action="store_true", help="count SECOC_SYNC frames too")
+    parser.add_argument("--json", action="store_true", help="print one JSON line")
+    args = parser.parse_args(argv)
+    if args.json:
+        print(json.dumps(summary(args.nodes, args.authenticated)))
+    else:
+        print(report(args.nodes, args.authenticated))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

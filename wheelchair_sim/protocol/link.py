@@ -1,0 +1,346 @@
+"""The link layer: typed message -> protected frame, and the one decode path back.
+
+``Transmitter`` (one per sending node) turns a typed message into a ``can.Message``: it fills
+the rolling counter, the truncated MAC when a key is set (see ``secoc``) and the CRC (see
+``e2e``), all at the places the DBC gives them.
+
+``Receiver`` (one per receiving node) turns any ``can.Message`` into either ``Received`` (a
+typed message and its sender) or ``Rejected`` (a ``Reason``), counted per link in a
+``LinkMonitor`` and in total. It checks, in order: a classic data frame, a known identifier,
+the DBC length, the CRC, the counter (replayed, or a jump past ``max_counter_jump``), the MAC,
+then every signal against its DBC range (and NaN for float signals). Nothing that fails is
+handed on, and nothing raises.
+"""
+from __future__ import annotations
+
+import collections
+import dataclasses
+import enum
+import math
+from collections.abc import Callable
+
+import can
+
+from . import dbc, e2e, secoc
+from .link_monitor import LinkMonitor, LinkTimeouts
+from .messages import CommandLink, EmergencyStop, FreshnessSync
+from .settings import ProtocolSettings
+
+Clock = Callable[[], float]
+_SYNC = FreshnessSync.MESSAGE
+
+
+class Reason(enum.Enum):
+    """Why a frame was not handed on."""
+
+    NOT_DATA_FRAME = "not a classic data frame"  # remote, error or CAN FD frame
+    UNKNOWN_ID = "unknown identifier"
+    WRONG_LENGTH = "wrong length"
+    BAD_CRC = "bad CRC"
+    REPLAYED = "replayed counter"  # the same counter (or freshness) as the last good frame
+    STALE = "stale counter"  # a counter jump past max_counter_jump, or freshness not yet known
+    BAD_MAC = "bad MAC"
+    OUT_OF_RANGE = "signal out of range"
+    NAN = "NaN"
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class Received:
+    """A good frame: its typed message, the sending node and when it arrived."""
+
+    message: object
+    node_id: int
+    can_id: int
+    timestamp: float
+    counter: int | None
+    lost_before: int  # frames missing just before this one (from the counter gap)
+    accepted = True
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class Rejected:
+    """A dropped frame and why; ``message`` and ``node_id`` when the identifier was known."""
+
+    reason: Reason
+    can_id: int
+    node_id: int | None
+    message: str | None
+    detail: str = ""
+    accepted = False
+
+
+class EncodeError(ValueError):
+    """A message that cannot be sent as it stands (a value out of its DBC range, NaN)."""
+
+
+def _without(data: bytes, index: int) -> bytes:
+    return data[:index] + data[index + 1:]
+
+
+class Transmitter:
+    """Encodes one node's messages, keeping a counter and freshness value per message.
+
+    ``freshness_start``: the first freshness value of each link. Lockstep runs pass a fixed
+    value (default 0) so logs repeat; a node on a real bus with a key passes
+    ``secoc.freshness_start_from_wall_clock(time.time())`` so a restart never reuses one.
+    """
+
+    def __init__(self, node_id: int, *, key: secoc.SecretKey | None = None, freshness_start: int = 0,
+                 catalog: dbc.MessageCatalog | None = None, sync_period: float = 1.0,
+                 sends: tuple[str, ...] = ()):
+        if not 1 <= node_id <= dbc.NODE_MASK:
+            raise ValueError(f"node id must be 1..{dbc.NODE_MASK}, got {node_id}")
+        if not 0 <= freshness_start < secoc.FRESHNESS_LIMIT:
+            raise ValueError(f"freshness_start must be 0..2**{secoc.FRESHNESS_BITS}-1")
+        self.node_id = node_id
+        self._key = key
+        self._catalog = catalog or dbc.default_catalog()
+        self._start = freshness_start
+        self._next: dict[int, int] = {}  # function code -> freshness value of the next frame
+        self.sync_period = sync_period
+        self._last_sync: float | None = None
+        # Every node may have to send ESTOP, so receivers must know its freshness beforehand.
+        self._command_links = {CommandLink.ESTOP}
+        self._command_links.update(CommandLink[name] for name in sends if name in CommandLink.__members__)
+
+    def encode(self, message, timestamp: float = 0.0) -> can.Message:
+        """The frame for ``message`` (a typed message from ``messages``)."""
+        spec = self._catalog.by_class[type(message)]
+        values = {}
+        for name in spec.fields:
+            value = getattr(message, name)
+            if isinstance(value, float) and not math.isfinite(value):
+                raise EncodeError(f"{spec.name}.{name} is {value}; only finite values can be sent")
+            values[name] = value
+        if spec.counter is not None:
+            freshness = self._next.get(spec.function_code, self._start)
+            self._next[spec.function_code] = freshness + 1
+            if spec.authenticated:
+                self._command_links.add(CommandLink(spec.function_code))
+            values["counter"] = freshness & 0xF
+        else:  # SECOC_SYNC: its freshness is the value it carries
+            freshness = message.freshness_high << secoc.TRUNCATED_BITS
+        if spec.crc is not None:
+            values["crc"] = 0
+        if spec.mac is not None:
+            values["mac"] = 0
+        try:
+            data = spec.dbc.encode(values, scaling=True, strict=True)
+        except Exception as error:  # cantools' EncodeError, or a value it cannot convert
+            raise EncodeError(f"{spec.name}: {error}") from None
+        return self._frame(spec, int.from_bytes(data, "little"), freshness, timestamp)
+
+    def _frame(self, spec: dbc.MessageSpec, frame: int, freshness: int, timestamp: float) -> can.Message:
+        can_id = dbc.frame_id(spec.function_code, self.node_id)
+        if spec.mac is not None and self._key is not None:
+            unprotected = frame.to_bytes(spec.length, "little")
+            frame = spec.mac.put(frame, self._key.mac(secoc.mac_input(can_id, freshness, unprotected), spec.mac.length))
+        data = frame.to_bytes(spec.length, "little")
+        if spec.crc is not None:
+            index = spec.crc.start // 8
+            crc = e2e.frame_crc(spec.data_id(self.node_id), _without(data, index))
+            data = data[:index] + bytes((crc,)) + data[index + 1:]
+        return can.Message(arbitration_id=can_id, data=data, is_extended_id=False, timestamp=timestamp)
+
+    def sync_frames(self, timestamp: float = 0.0) -> list[can.Message]:
+        """SECOC_SYNC for every command link of this node (none without a key)."""
+        if self._key is None:
+            return []
+        frames = []
+        for link in sorted(self._command_links):
+            freshness = self._next.get(int(link), self._start)
+            frames.append(self.encode(FreshnessSync(link, freshness >> secoc.TRUNCATED_BITS), timestamp))
+        return frames
+
+    def due_sync_frames(self, now: float) -> list[CommandLink]:
+        """``sync_frames`` when a sync period has passed since the last (or none was sent)."""
+        if self._key is None or (self._last_sync is not None and now - self._last_sync < self.sync_period):
+            return []
+        self._last_sync = now
+        return self.sync_frames(now)
+
+
+@dataclasses.dataclass(slots=True)
+class _Link:
+    monitor: LinkMonitor
+    last_counter: int | None = None  # unauthenticated links
+    last_freshness: int | None = None  # authenticated links
+
+
+class Receiver:
+    """The one decode path of a node, with a LinkMonitor per (sending node, message)."""
+
+    def __init__(self, clock: Clock, *, key: secoc.SecretKey | None = None,
+                 settings: ProtocolSettings | None = None, catalog: dbc.MessageCatalog | None = None):
+        self._clock = clock
+        self._key = key
+        self.settings = settings or ProtocolSettings()
+        self._catalog = catalog or dbc.default_catalog()
+        self._max_jump = self.settings.max_counter_jump
+        self._latency = self.settings.latency_from_timestamps
+        self._links: dict[tuple[int, int], _Link] = {}
+        self.rejections: collections.Counter = collections.Counter()  # Reason -> count, all links
+        self.received = 0
+
+    # -- links -------------------------------------------------------------------------------
+    def link(self, node_id: int, message: str) -> LinkMonitor:
+        """The monitor of messages ``message`` from ``node_id`` (made now if never heard)."""
+        spec = self._catalog.by_name[message]
+        return self._link(node_id, spec).monitor
+
+    @property
+    def links(self) -> dict[tuple[int, str], LinkMonitor]:
+        return {(link.monitor.node_id, link.monitor.message): link.monitor for link in self._links.values()}
+
+    def timeouts(self, spec: dbc.MessageSpec) -> LinkTimeouts:
+        override = self.settings.links.get(spec.name)
+        lost = (override and override.lost_after) or self.settings.lost_after
+        if override and override.stale_after:
+            stale = override.stale_after
+        elif spec.cycle_time is not None:
+            stale = spec.cycle_time * self.settings.stale_after_periods
+        else:
+            stale = lost
+        return LinkTimeouts(min(stale, lost), lost)
+
+    def _link(self, node_id: int, spec: dbc.MessageSpec) -> _Link:
+        key = (node_id, spec.function_code)
+        link = self._links.get(key)
+        if link is None:
+            monitor = LinkMonitor(node_id, spec.name, self._clock, self.timeouts(spec), spec.cycle_time)
+            link = self._links[key] = _Link(monitor)
+        return link
+
+    # -- the decode path ---------------------------------------------------------------------
+    def receive(self, frame: can.Message) -> Received | Rejected:
+        """``Received`` with a typed message, or ``Rejected`` with the reason (counted)."""
+        try:
+            return self._receive(frame)
+        except Exception as error:  # a last guard: bad input is counted, never raised
+            return self._reject(Reason.OUT_OF_RANGE, getattr(frame, "arbitration_id", -1), None, None,
+                                f"undecodable: {type(error).__name__}")
+
+    def _receive(self, frame: can.Message) -> Received | Rejected:
+        can_id = frame.arbitration_id
+        if frame.is_error_frame or frame.is_remote_frame or frame.is_fd:
+            return self._reject(Reason.NOT_DATA_FRAME, can_id, None, None)
+        function_code, node_id = dbc.split_frame_id(can_id)
+        spec = None if frame.is_extended_id or can_id >> 11 else self._catalog.by_function_code[function_code]
+        if spec is None or node_id == 0:
+            return self._reject(Reason.UNKNOWN_ID, can_id, None, None)
+        link = self._link(node_id, spec)
+        data = bytes(frame.data)
+        if len(data) != spec.length or frame.dlc != spec.length:
+            return self._reject(Reason.WRONG_LENGTH, can_id, node_id, spec, link, f"{len(data)} bytes")
+        bits = int.from_bytes(data, "little")
+        if spec.crc is not None:
+            index = spec.crc.start // 8
+            if data[index] != e2e.frame_crc(spec.data_id(node_id), _without(data, index)):
+                return self._reject(Reason.BAD_CRC, can_id, node_id, spec, link)
+        if spec.name == _SYNC:
+            return self._receive_sync(frame, spec, node_id, link, data, bits)
+        lost = 0
+        counter = None
+        if spec.counter is not None:
+            counter = spec.counter.get(bits)
+            if spec.authenticated and self._key is not None:
+                result = self._check_freshness(spec, can_id, node_id, link, counter, bits)
+            else:
+                result = self._check_counter(spec, can_id, node_id, link, counter)
+            if isinstance(result, Rejected):
+                return result
+            lost = result
+        values = spec.dbc.decode(data, decode_choices=False, scaling=True)
+        problem = self._check_values(spec, values)
+        if problem is not None:
+            return self._reject(problem[0], can_id, node_id, spec, link, problem[1])
+        message = self._typed(spec, values)
+        link.monitor.record_good(lost, frame.timestamp if self._latency else None)
+        self.received += 1
+        return Received(message, node_id, can_id, frame.timestamp, counter, lost)
+
+    def _check_counter(self, spec, can_id, node_id, link: _Link, counter: int) -> int | Rejected:
+        """Lost frames before this one, or the rejection (E2E profile 1 sequence check)."""
+        last = link.last_counter
+        if last is None or link.monitor.age is None or link.monitor.age >= link.monitor.timeouts.lost_after:
+            link.last_counter = counter  # first frame, or first after the link was lost
+            return 0
+        step = e2e.counter_delta(counter, last)
+        if step == 0:
+            return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, f"counter {counter} again")
+        if step > self._max_jump:
+            link.last_counter = counter  # take it as the new reference: the next frame is good
+            link.monitor.record_resync()
+            return self._reject(Reason.STALE, can_id, node_id, spec, link, f"counter jumped by {step}")
+        link.last_counter = counter
+        return step - 1
+
+    def _check_freshness(self, spec, can_id, node_id, link: _Link, counter: int, bits: int) -> int | Rejected:
+        """Lost frames before this one, or the rejection (SecOC freshness and MAC check)."""
+        if link.last_freshness is None:
+            return self._reject(Reason.STALE, can_id, node_id, spec, link, "freshness unknown until SECOC_SYNC")
+        freshness, step = secoc.reconstruct(link.last_freshness, counter)
+        if step == 0:
+            return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, "freshness repeated")
+        if step > self._max_jump:
+            return self._reject(Reason.STALE, can_id, node_id, spec, link, f"freshness jumped by {step}")
+        if not self._mac_ok(spec, can_id, freshness, bits):
+            return self._reject(Reason.BAD_MAC, can_id, node_id, spec, link)
+        link.last_freshness = freshness
+        return step - 1
+
+    def _mac_ok(self, spec: dbc.MessageSpec, can_id: int, freshness: int, bits: int) -> bool:
+        zeroed = bits & ~(spec.mac.mask | (spec.crc.mask if spec.crc else 0))
+        expected = self._key.mac(secoc.mac_input(can_id, freshness, zeroed.to_bytes(spec.length, "little")),
+                                 spec.mac.length)
+        return expected == spec.mac.get(bits)
+
+    def _receive_sync(self, frame, spec, node_id, link: _Link, data: bytes, bits: int) -> Received | Rejected:
+        can_id = frame.arbitration_id
+        values = spec.dbc.decode(data, decode_choices=False, scaling=True)
+        problem = self._check_values(spec, values)
+        if problem is not None:
+            return self._reject(problem[0], can_id, node_id, spec, link, problem[1])
+        sync = self._typed(spec, values)
+        if self._key is not None:
+            floor = sync.freshness_high << secoc.TRUNCATED_BITS
+            if not self._mac_ok(spec, can_id, floor, bits):
+                return self._reject(Reason.BAD_MAC, can_id, node_id, spec, link)
+            target = self._link(node_id, self._catalog.by_function_code[int(sync.link)])
+            last = target.last_freshness
+            if last is not None and floor + 16 <= last:
+                return self._reject(Reason.STALE, can_id, node_id, spec, link, "freshness behind the link's")
+            if last is None or floor > last:
+                target.last_freshness = floor - 1  # the next frame, freshness >= floor, is one step on
+        link.monitor.record_good(0, frame.timestamp if self._latency else None)
+        self.received += 1
+        return Received(sync, node_id, can_id, frame.timestamp, None, 0)
+
+    @staticmethod
+    def _check_values(spec: dbc.MessageSpec, values: dict) -> tuple[Reason, str] | None:
+        for check in spec.checks:
+            value = values[check.name]
+            if check.is_float and value != value:
+                return Reason.NAN, check.name
+            if not check.minimum - check.tolerance <= value <= check.maximum + check.tolerance:
+                return Reason.OUT_OF_RANGE, f"{check.name}={value}"
+            if check.choices is not None and value not in check.choices:
+                return Reason.OUT_OF_RANGE, f"{check.name}={value} has no meaning"
+        return None
+
+    @staticmethod
+    def _typed(spec: dbc.MessageSpec, values: dict):
+        kwargs = {name: values[name] for name in spec.fields}
+        for name, enum_type in spec.enums:
+            kwargs[name] = enum_type(kwargs[name])
+        return spec.cls(**kwargs)
+
+    def _reject(self, reason: Reason, can_id: int, node_id: int | None, spec: dbc.MessageSpec | None,
+                link: _Link | None = None, detail: str = "") -> Rejected:
+        self.rejections[reason] += 1
+        if link is not None:
+            link.monitor.record_rejected(reason)
+        return Rejected(reason, can_id, node_id, spec.name if spec else None, detail)
+
+
+__all__ = ["EmergencyStop", "EncodeError", "Reason", "Received", "Receiver", "Rejected", "Transmitter"]

@@ -1,0 +1,114 @@
+"""Per-link statistics and liveness: one LinkMonitor per (sending node, message).
+
+A link is ``ok`` while its last good frame is younger than ``stale_after``, ``stale`` until
+``lost_after``, then ``lost`` (also before its first good frame). Ages are measured on the
+injected clock, a callable returning seconds, so timeouts hold in sped-up lockstep runs.
+
+Inter-arrival jitter is the running mean absolute deviation of the gap between good frames
+from the message's period, smoothed as RFC 3550 smooths its jitter (gain 1/16). Latency is
+recorded when the caller knows the send time on the same clock.
+"""
+from __future__ import annotations
+
+import collections
+import dataclasses
+import enum
+from collections.abc import Callable
+
+Clock = Callable[[], float]
+
+
+class LinkState(enum.Enum):
+    OK = "ok"
+    STALE = "stale"
+    LOST = "lost"
+
+
+@dataclasses.dataclass(frozen=True)
+class LinkTimeouts:
+    """When a link turns stale and lost [s] after its last good frame."""
+
+    stale_after: float
+    lost_after: float
+
+    def __post_init__(self):
+        if not 0 < self.stale_after <= self.lost_after:
+            raise ValueError(f"need 0 < stale_after <= lost_after, got {self.stale_after}, {self.lost_after}")
+
+
+class LinkMonitor:
+    """What one link has delivered: counts, each rejection reason, timing, and its state."""
+
+    JITTER_GAIN = 1 / 16
+
+    def __init__(self, node_id: int, message: str, clock: Clock, timeouts: LinkTimeouts,
+                 period: float | None = None):
+        self.node_id = node_id
+        self.message = message
+        self.timeouts = timeouts
+        self.period = period  # s, the DBC cycle time; None for event messages
+        self._clock = clock
+        self.received = 0  # good frames handed on
+        self.lost = 0  # frames missing from counter gaps
+        self.resyncs = 0  # times the counter jumped too far and the link started over
+        self.rejected: collections.Counter = collections.Counter()  # Reason -> count
+        self.last_good: float | None = None  # clock time of the last good frame
+        self.jitter = 0.0  # s
+        self.max_gap = 0.0  # s, the longest gap between good frames
+        self.latency: float | None = None  # s, of the last good frame, when known
+        self.max_latency = 0.0
+
+    def record_good(self, lost: int = 0, sent_at: float | None = None) -> None:
+        now = self._clock()
+        if self.last_good is not None:
+            gap = now - self.last_good
+            self.max_gap = max(self.max_gap, gap)
+            if self.period is not None:
+                self.jitter += (abs(gap - self.period * (1 + lost)) - self.jitter) * self.JITTER_GAIN
+        if sent_at is not None:
+            self.latency = now - sent_at
+            self.max_latency = max(self.max_latency, self.latency)
+        self.last_good = now
+        self.received += 1
+        self.lost += lost
+
+    def record_rejected(self, reason) -> None:
+        self.rejected[reason] += 1
+
+    def record_resync(self) -> None:
+        self.resyncs += 1
+
+    @property
+    def age(self) -> float | None:
+        """Seconds since the last good frame, None before the first."""
+        return None if self.last_good is None else self._clock() - self.last_good
+
+    @property
+    def state(self) -> LinkState:
+        age = self.age
+        if age is None or age >= self.timeouts.lost_after:
+            return LinkState.LOST
+        if age >= self.timeouts.stale_after:
+            return LinkState.STALE
+        return LinkState.OK
+
+    def summary(self) -> dict:
+        """Plain data for logs and STATUS displays."""
+        return {
+            "node_id": self.node_id,
+            "message": self.message,
+            "state": self.state.value,
+            "received": self.received,
+            "lost": self.lost,
+            "resyncs": self.resyncs,
+            "rejected": {getattr(reason, "value", str(reason)): count for reason, count in self.rejected.items()},
+            "age": self.age,
+            "jitter": self.jitter,
+            "max_gap": self.max_gap,
+            "latency": self.latency,
+            "max_latency": self.max_latency,
+        }
+
+    def __repr__(self) -> str:
+        return (f"LinkMonitor(node {self.node_id}, {self.message}: {self.state.value}, "
+                f"received={self.received}, lost={self.lost}, rejected={dict(self.rejected)})")
