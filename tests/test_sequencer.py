@@ -186,3 +186,58 @@ def test_paper_model_is_the_integrator_of_eq_3_to_5():
     np.testing.assert_array_equal(B_h, B_a)
     with pytest.raises(ValueError, match="dt"):
         kinematic_model(0.0)
+
+
+def paper_law(A, B_a, B_h, Q, R, X_ref, U_h, x0, corrected=True):
+    """Eq. 13–19 in the paper's own notation (time-invariant), corrected or as printed.
+
+    Corrected: F(k) = [I + B_a R_a^{-1} B_a^T S(k+1)]^{-1} (eq. 15) and a minus sign before the
+    second term of eq. 19. As printed: F(k) = I + B_a R_a^{-1} S(k+1) and a plus sign.
+    """
+    M, n = len(X_ref) - 1, len(x0)
+    I, R_inv = np.eye(n), np.linalg.inv(R)
+    S, V = [None] * (M + 1), [None] * (M + 1)
+    S[M], V[M] = Q, Q @ X_ref[M]  # eq. 12
+    F = [None] * M
+    for k in range(M - 1, -1, -1):
+        if corrected:
+            F[k] = np.linalg.inv(I + B_a @ R_inv @ B_a.T @ S[k + 1])  # eq. 15
+            sign = -1.0
+        else:
+            F[k] = I + B_a @ R_inv @ S[k + 1]
+            sign = +1.0
+        S[k] = A.T @ S[k + 1] @ F[k] @ A + Q  # eq. 18
+        V[k] = (Q @ X_ref[k] + A.T @ V[k + 1]
+                + sign * A.T @ S[k + 1] @ F[k] @ B_a @ R_inv @ B_a.T @ V[k + 1]
+                - A.T @ S[k + 1] @ F[k] @ B_h @ U_h[k])  # eq. 19
+    X, U_a = [np.asarray(x0, dtype=float)], []
+    for k in range(M):
+        F_a = -R_inv @ B_a.T @ S[k + 1] @ F[k] @ A  # eq. 14
+        F_h = -R_inv @ B_a.T @ S[k + 1] @ F[k] @ B_h  # eq. 16
+        F_v = R_inv @ B_a.T @ (I - S[k + 1] @ F[k] @ B_a @ R_inv @ B_a.T)  # eq. 17
+        U_a.append(F_a @ X[k] + F_h @ U_h[k] + F_v @ V[k + 1])  # eq. 13
+        X.append(A @ X[k] + B_a @ U_a[k] + B_h @ U_h[k])  # eq. 1, 2
+    return np.array(U_a), np.array(X)
+
+
+def test_corrected_paper_equations_give_the_same_plan_and_the_printed_ones_do_not():
+    A, B_a, B_h = kinematic_model(0.1)
+    rng = np.random.default_rng(13)
+    X_ref = np.cumsum(rng.standard_normal((101, 3)), axis=0) * 0.05
+    U_h = rng.standard_normal((100, 3)) * 0.3
+    for r in (0.01, 1.0):
+        problem = dict(A=A, B_a=B_a, B_h=B_h, Q_a=np.eye(3), R_a=r * np.eye(3), X_ref=X_ref, U_h=U_h,
+                       x0=X_ref[0] + 0.2)
+        plan = solve(**problem)
+        U_a, X = paper_law(A, B_a, B_h, np.eye(3), r * np.eye(3), X_ref, U_h, problem["x0"])
+        assert relative_error(plan.U_a, U_a) < 1e-8 and relative_error(plan.X, X) < 1e-8
+        with np.errstate(all="ignore"):  # as printed, S(k) grows without bound
+            U_a_printed, X_printed = paper_law(A, B_a, B_h, np.eye(3), r * np.eye(3), X_ref, U_h,
+                                               problem["x0"], corrected=False)
+        assert not np.all(np.isfinite(X_printed)) or relative_error(X_printed, X) > 1e-2
+    # Non-identity, non-square matrices: the corrected equations still hold.
+    problem = random_problem(14, 40, 4, 2, 3, spectral_radius=1.1)
+    U_a, X = paper_law(problem["A"], problem["B_a"], problem["B_h"], problem["Q_a"], problem["R_a"],
+                       problem["X_ref"], problem["U_h"], problem["x0"])
+    plan = solve(**problem)
+    assert relative_error(plan.U_a, U_a) < 1e-8 and relative_error(plan.X, X) < 1e-8
