@@ -92,15 +92,23 @@ class ImuSample:
 
 
 class Imu:
-    """Integrate-and-dump IMU model; the plant calls :meth:`accumulate` once per physics step."""
+    """Integrate-and-dump IMU model; the plant calls :meth:`accumulate` once per physics step.
+
+    Each sample takes one row of six standard normal draws (gyro noise, two accelerometer
+    noises, three bias-walk steps) whatever the configuration, so two runs with one seed and
+    different noise figures see the same underlying random numbers.
+    """
+
+    _BLOCK = 512  # samples' worth of random numbers drawn at once (numpy is slow one by one)
 
     def __init__(self, config: ImuConfig, rng: np.random.Generator) -> None:
         self.config = config
         self._rng = rng
         self._gyro_bias = config.gyro_bias
-        self._accel_bias = np.array([config.accel_bias, config.accel_bias])
+        self._accel_bias = [config.accel_bias, config.accel_bias]
         self._sums = [0.0, 0.0, 0.0]
         self._steps = 0
+        self._normals: list[list[float]] = []
 
     def accumulate(self, yaw_rate: float, accel_forward: float, accel_lateral: float) -> None:
         """Add one physics step's true values."""
@@ -117,16 +125,18 @@ class Imu:
         yaw_rate, forward, lateral = (total / steps for total in self._sums)
         self._sums = [0.0, 0.0, 0.0]
         self._steps = 0
-        period = 1.0 / c.rate_hz
-        if c.gyro_bias_walk:
-            self._gyro_bias += c.gyro_bias_walk * math.sqrt(period) * self._rng.standard_normal()
-        if c.accel_bias_walk:
-            self._accel_bias += c.accel_bias_walk * math.sqrt(period) * self._rng.standard_normal(2)
-        gyro_noise = c.gyro_sigma * self._rng.standard_normal() if c.gyro_sigma else 0.0
-        accel_noise = c.accel_sigma * self._rng.standard_normal(2) if c.accel_sigma else (0.0, 0.0)
+        if not self._normals:
+            self._normals = self._rng.standard_normal((self._BLOCK, 6)).tolist()[::-1]
+        n_gyro, n_fwd, n_lat, w_gyro, w_fwd, w_lat = self._normals.pop()
+        walk = math.sqrt(1.0 / c.rate_hz)
+        self._gyro_bias += c.gyro_bias_walk * walk * w_gyro
+        self._accel_bias[0] += c.accel_bias_walk * walk * w_fwd
+        self._accel_bias[1] += c.accel_bias_walk * walk * w_lat
         return ImuSample(
             time=time,
-            yaw_rate=quantise(yaw_rate + self._gyro_bias + gyro_noise, c.gyro_resolution),
-            accel_forward=quantise(forward + self._accel_bias[0] + accel_noise[0], c.accel_resolution),
-            accel_lateral=quantise(lateral + self._accel_bias[1] + accel_noise[1], c.accel_resolution),
+            yaw_rate=quantise(yaw_rate + self._gyro_bias + c.gyro_sigma * n_gyro, c.gyro_resolution),
+            accel_forward=quantise(forward + self._accel_bias[0] + c.accel_sigma * n_fwd,
+                                   c.accel_resolution),
+            accel_lateral=quantise(lateral + self._accel_bias[1] + c.accel_sigma * n_lat,
+                                   c.accel_resolution),
         )

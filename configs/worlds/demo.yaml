@@ -8,4 +8,4 @@ obstacles:
   - {type: wall, name: right_wall, start: [-1.0, -1.2], end: [9.0, -1.2], thickness: 0.1, height: 1.0}
   - {type: wall, name: end_wall, start: [9.0, -1.25], end: [9.0, 1.25], thickness: 0.1, height: 1.0}
   - {type: box, name: crate, x: 5.5, y: -0.6, size: [0.6, 0.6, 0.7], yaw: 0.3}
-  - {type: cylinder, name: post, x: 3.0, y: 0.75, radius: 0.08, height: 1.1}
+  - {type: cylinder, name: post, x: 3.0, y: -0.8, radius: 0.08, height: 1.1}

@@ -1,0 +1,91 @@
+"""Steps per second of the plant with its sensors, against a bare pybullet loop.
+
+Both run the same URDF in the same world (the demo hallway) in this process, the chair turning
+on the spot: the plant through ``Plant.step`` with encoder and IMU reads at 100 Hz and a
+clearance query at 20 Hz, as a plant node would; the baseline as bare ``stepSimulation`` calls
+on an identical scene with the motors set once. Rounds alternate between the two and the
+median of each is reported, since the machines here are noisy.
+
+    python benchmarks/plant_speed.py [--steps N] [--rounds K]
+
+The last line printed is a JSON object of the figures.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import pybullet as pb
+
+from wheelchair_sim.plant import Plant
+from wheelchair_sim.resources import config_path
+from wheelchair_sim.world import load_world
+
+LEFT, RIGHT = -3.0, 3.0  # rad/s: turning on the spot stays clear of the walls
+
+
+def plant_loop(plant: Plant, steps: int) -> float:
+    sensor_every = round(plant.config.physics_rate_hz / 100)
+    clearance_every = round(plant.config.physics_rate_hz / 20)
+    start = time.perf_counter()
+    for step in range(1, steps + 1):
+        plant.step()
+        if step % sensor_every == 0:
+            plant.encoder_ticks()
+            plant.imu_sample()
+        if step % clearance_every == 0:
+            plant.min_clearance()
+    return steps / (time.perf_counter() - start)
+
+
+def bare_loop(plant: Plant, steps: int) -> float:
+    client = plant.client
+    step_simulation = pb.stepSimulation
+    start = time.perf_counter()
+    for _ in range(steps):
+        step_simulation(physicsClientId=client)
+    return steps / (time.perf_counter() - start)
+
+
+def main() -> None:
+    options = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    options.add_argument("--steps", type=int, default=2400, help="physics steps a round")
+    options.add_argument("--rounds", type=int, default=7)
+    args = options.parse_args()
+
+    world = load_world(config_path("worlds/demo.yaml"))
+    with Plant(world) as ours, Plant(world) as bare:
+        ours.set_wheel_speeds(LEFT, RIGHT)
+        bare.set_wheel_speeds(LEFT, RIGHT)
+        for motor in bare.motors:
+            motor.target = motor.set_point  # no ramp: the bare loop sets its motors once
+        bare._apply_motors()
+        plant_loop(ours, 240)  # warm up both
+        bare_loop(bare, 240)
+        plant_rates, bare_rates = [], []
+        for _ in range(args.rounds):
+            plant_rates.append(plant_loop(ours, args.steps))
+            bare_rates.append(bare_loop(bare, args.steps))
+    plant_rate, bare_rate = statistics.median(plant_rates), statistics.median(bare_rates)
+    ratios = [p / b for p, b in zip(plant_rates, bare_rates)]
+    figures = {
+        "plant_steps_per_s": round(plant_rate),
+        "bare_pybullet_steps_per_s": round(bare_rate),
+        "ratio_plant_to_bare": round(statistics.median(ratios), 3),
+        "ratio_min": round(min(ratios), 3),
+        "ratio_max": round(max(ratios), 3),
+        "real_time_factor_plant": round(plant_rate / 240, 1),
+        "steps_per_round": args.steps,
+        "rounds": args.rounds,
+    }
+    print(f"plant with sensors: {plant_rate:,.0f} steps/s ({plant_rate / 240:.1f}× real time at 240 Hz)")
+    print(f"bare pybullet loop: {bare_rate:,.0f} steps/s")
+    print(f"ratio plant/bare:   {figures['ratio_plant_to_bare']:.3f} "
+          f"(rounds from {figures['ratio_min']:.3f} to {figures['ratio_max']:.3f})")
+    print(json.dumps(figures))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,150 @@
+"""The ``wheelchair-sim`` command line.
+
+    wheelchair-sim drive [WORLD] [--manoeuvre FILE] [--seed N] [--png FILE] [--gui]
+    wheelchair-sim render [WORLD] [--output FILE] [--view oblique|top]
+    wheelchair-sim urdf [--spec FILE] [--output FILE]
+
+A bad file or value is reported on stderr as ``wheelchair-sim: error: ...`` naming the file and
+the field, with exit status 2; nothing runs.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import pydantic
+
+from . import config
+from .chair import ChairSpec, urdf_text
+from .config import ConfigError, Strict
+from .plant import Plant, PlantConfig
+from .resources import config_path
+from .world import load_world
+
+DEFAULT_WORLD = "worlds/demo.yaml"
+DEFAULT_MANOEUVRE = "manoeuvres/demo.yaml"
+
+
+class Phase(Strict):
+    """Wheel-speed set-points (rad/s) held for ``seconds``."""
+
+    name: str
+    left: float
+    right: float
+    seconds: pydantic.PositiveFloat
+
+
+class Manoeuvre(Strict):
+    phases: tuple[Phase, ...] = pydantic.Field(min_length=1)
+
+
+def _world(path: str | None):
+    return load_world(Path(path) if path else config_path(DEFAULT_WORLD))
+
+
+def _drive(args: argparse.Namespace) -> int:
+    world = _world(args.world)
+    manoeuvre = config.load(Manoeuvre, Path(args.manoeuvre) if args.manoeuvre else
+                            config_path(DEFAULT_MANOEUVRE))
+    plant_config = PlantConfig(seed=args.seed, gui=args.gui)
+    with Plant(world, plant_config) as plant:
+        g = plant.geometry
+        print(f"chair: {g.mass:.0f} kg, wheel radius {g.wheel_radius:.3f} m, track {g.track:.3f} m, "
+              f"motors {g.wheel_torque_limit:.0f} N·m, {g.wheel_speed_limit:.1f} rad/s; "
+              f"world: {len(world.obstacles)} obstacles; physics {plant_config.physics_rate_hz:.0f} Hz")
+        print(f"{'phase':<28} {'t/s':>5} {'x/m':>6} {'y/m':>6} {'θ/°':>6} {'v/(m/s)':>8} "
+              f"{'ω/(rad/s)':>9} {'path/m':>7} {'clear/m':>7}  nearest")
+        path, closest, touched = 0.0, math.inf, set()
+        last = plant.truth
+        for phase in manoeuvre.phases:
+            plant.set_wheel_speeds(phase.left, phase.right)
+            phase_clearance, nearest = math.inf, "-"
+            for _ in range(round(phase.seconds / plant.dt)):
+                plant.step()
+                truth = plant.truth
+                path += math.dist((last.x, last.y), (truth.x, truth.y))
+                last = truth
+                if plant.steps % 12 == 0:  # clearance queries at 20 Hz are plenty for a report
+                    for name, distance in plant.clearances().items():
+                        if distance < phase_clearance:
+                            phase_clearance, nearest = distance, name
+                    touched |= {contact.obstacle for contact in plant.contacts()}
+            closest = min(closest, phase_clearance)
+            print(f"{phase.name:<28} {last.time:5.2f} {last.x:6.2f} {last.y:6.2f} "
+                  f"{math.degrees(last.theta):6.1f} {last.v:8.2f} {last.omega:9.2f} {path:7.2f} "
+                  f"{phase_clearance:7.2f}  {nearest}")
+        left, right = plant.encoder_ticks()
+        imu = plant.imu_sample()
+        print(f"encoders: left {left} ticks, right {right} ticks "
+              f"({plant.config.encoder.ticks_per_rev}/rev); last IMU sample: yaw rate "
+              f"{imu.yaw_rate:+.3f} rad/s, accel {imu.accel_forward:+.3f} fwd "
+              f"{imu.accel_lateral:+.3f} lat m/s²")
+        print(f"drove {path:.2f} m in {plant.time:.1f} s; closest approach {closest:.2f} m; "
+              + (f"CONTACT with {', '.join(sorted(touched))}" if touched else "no contact"))
+        if args.png:
+            from .render import render_png
+            print(f"picture: {render_png(plant, args.png, view='top')}")
+        return 1 if touched else 0
+
+
+def _render(args: argparse.Namespace) -> int:
+    from .render import render_png
+
+    with Plant(_world(args.world), PlantConfig(settle_time=0.0)) as plant:
+        path = render_png(plant, args.output, args.width, args.height, args.view)
+    print(path)
+    return 0
+
+
+def _urdf(args: argparse.Namespace) -> int:
+    spec = config.load(ChairSpec, args.spec) if args.spec else ChairSpec()
+    text = urdf_text(spec)
+    if args.output:
+        Path(args.output).write_text(text)
+        print(f"{args.output}: {spec.total_mass:.1f} kg, footprint "
+              f"{spec.footprint[0]:.2f} × {spec.footprint[1]:.2f} m")
+    else:
+        sys.stdout.write(text)
+    return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    top = argparse.ArgumentParser(prog="wheelchair-sim", description=__doc__.split("\n")[0])
+    commands = top.add_subparsers(dest="command", required=True)
+
+    drive = commands.add_parser("drive", help="drive the chair through a scripted manoeuvre")
+    drive.add_argument("world", nargs="?", help=f"world file (default: configs/{DEFAULT_WORLD})")
+    drive.add_argument("--manoeuvre", help=f"manoeuvre file (default: configs/{DEFAULT_MANOEUVRE})")
+    drive.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    drive.add_argument("--png", help="write a picture of the end of the run here")
+    drive.add_argument("--gui", action="store_true", help="show pybullet's window")
+    drive.set_defaults(run=_drive)
+
+    render = commands.add_parser("render", help="picture a world and the chair, headless")
+    render.add_argument("world", nargs="?", help=f"world file (default: configs/{DEFAULT_WORLD})")
+    render.add_argument("--output", "-o", default="world.png", help="PNG file (default: world.png)")
+    render.add_argument("--view", choices=["oblique", "top"], default="oblique")
+    render.add_argument("--width", type=int, default=960)
+    render.add_argument("--height", type=int, default=640)
+    render.set_defaults(run=_render)
+
+    urdf = commands.add_parser("urdf", help="write the chair's URDF from a ChairSpec")
+    urdf.add_argument("--spec", help="YAML file of ChairSpec fields (default: the defaults)")
+    urdf.add_argument("--output", "-o", help="URDF file (default: standard output)")
+    urdf.set_defaults(run=_urdf)
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except (ConfigError, ValueError) as error:
+        print(f"wheelchair-sim: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
