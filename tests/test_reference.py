@@ -121,3 +121,13 @@ def test_bad_sampling_is_refused():
         path.between_waypoints(5, 10)
     with pytest.raises(ValueError, match="start_heading"):
         ReferencePath(ZIGZAG, start_heading=np.nan)
+
+
+def test_a_measured_heading_is_brought_to_the_reference_branch():
+    from wheelchair_sim.navigation import nearest_heading
+
+    assert nearest_heading(-3.1, 3.1) == pytest.approx(-3.1 + 2 * np.pi)
+    assert nearest_heading(0.2, 4 * np.pi) == pytest.approx(0.2 + 4 * np.pi)
+    assert nearest_heading(1.0, 1.2) == 1.0
+    np.testing.assert_allclose(nearest_heading(np.array([0.0, 3.0]), np.array([6.0, -3.0])),
+                               [2 * np.pi, 3.0 - 2 * np.pi])

@@ -241,3 +241,18 @@ def test_corrected_paper_equations_give_the_same_plan_and_the_printed_ones_do_no
                        problem["X_ref"], problem["U_h"], problem["x0"])
     plan = solve(**problem)
     assert relative_error(plan.U_a, U_a) < 1e-8 and relative_error(plan.X, X) < 1e-8
+
+
+@pytest.mark.parametrize("r", [0.01, 1.0, 1e6])
+def test_riccati_matrices_are_those_of_eq_18_at_every_stage(r):
+    # The sweep may stop early once S(k) is a fixed point; every stage must still be eq. 18.
+    A, B_a, B_h = kinematic_model(0.1)
+    R, M = r * np.eye(3), 500
+    sequencer = Sequencer(A, B_a, B_h, np.eye(3), R, M)
+    S = np.eye(3)
+    for k in range(M - 1, -1, -1):
+        F = np.linalg.inv(np.eye(3) + B_a @ np.linalg.inv(R) @ B_a.T @ S)  # eq. 15
+        K = np.linalg.inv(R) @ B_a.T @ S @ F @ A  # -F_a, eq. 14
+        S = A.T @ S @ F @ A + np.eye(3)  # eq. 18
+        assert relative_error(sequencer.S[k], S) < 1e-12
+        assert relative_error(sequencer.K[k], K) < 1e-12

@@ -10,7 +10,7 @@ Pure functions and classes on numpy arrays; no bus, no physics engine.
 - ``human``: the human's joystick (body-frame ``v``, ``ω``) as world-frame rates ``U_h``.
 """
 from wheelchair_sim.navigation.human import human_control_signal
-from wheelchair_sim.navigation.reference import ReferencePath, reference_configurations
+from wheelchair_sim.navigation.reference import ReferencePath, nearest_heading, reference_configurations
 from wheelchair_sim.navigation.sequencer import (
     Mode,
     Plan,
@@ -30,6 +30,7 @@ __all__ = [
     "human_control_signal",
     "kinematic_model",
     "mode_weight",
+    "nearest_heading",
     "receding_horizon",
     "reference_configurations",
     "solve",

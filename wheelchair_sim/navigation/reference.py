@@ -122,7 +122,7 @@ class ReferencePath:
         tangent = self._velocity(u)
         wrapped = np.arctan2(tangent[:, 1], tangent[:, 0])
         continuous = np.interp(s, self._s_grid, self._heading_grid)
-        theta = wrapped + 2.0 * np.pi * np.round((continuous - wrapped) / (2.0 * np.pi))
+        theta = nearest_heading(wrapped, continuous)
         return np.column_stack([position, theta])
 
     def stages(self, M: int, s_start: float = 0.0, s_end: float | None = None) -> np.ndarray:
@@ -157,6 +157,17 @@ class ReferencePath:
         s = np.minimum(start + step * np.arange(count + 1), self.length)
         s[-1] = self.length
         return self.configurations(s)
+
+
+def nearest_heading(theta, reference_theta):
+    """``theta`` (rad) shifted by a multiple of 2π to lie within π of ``reference_theta``.
+
+    The reference heading is unwrapped (continuous, any real number); a measured heading is
+    wrapped to (−π, π]. Before planning from a measured pose, bring it to the reference's branch,
+    or the sequencer sees a 2π heading error and plans a full turn.
+    """
+    theta, reference_theta = _finite("theta", theta), _finite("reference_theta", reference_theta)
+    return theta + 2.0 * np.pi * np.round((reference_theta - theta) / (2.0 * np.pi))
 
 
 def reference_configurations(waypoints, dt: float, speed: float, start_heading=None, end_heading=None) -> np.ndarray:

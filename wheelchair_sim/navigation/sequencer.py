@@ -201,6 +201,7 @@ class Sequencer:
             Q_M = Q_a[-1]
         # Q over stages 0 … M; the weight on X(0) never changes the optimum, only S(0).
         Q = np.concatenate([_stages(Q_a[:M] if Q_a.shape[0] > 1 else Q_a, M), Q_M[np.newaxis]])
+        self._Q_stationary = Q_a.shape[0] == 1
 
         self.M, self.n, self.m_a, self.m_h = M, n, m_a, B_h.shape[2]
         self.A, self.B_a, self.B_h, self.Q, self.R_a = A, B_a, B_h, Q, R_a
@@ -217,6 +218,9 @@ class Sequencer:
         S[M] = self.Q[M]  # eq. 12: λ(M) = Q_a(M) (X(M) - X^r(M))
         rhs = np.empty((m, 2 * n))
         overflow = False
+        # With the same matrices at every stage, once S(k) = S(k+1) bit for bit every earlier
+        # stage repeats stage k exactly; the paper's model gets there in tens of stages.
+        stationary = all(x.shape[0] == 1 for x in (self.A, self.B_a, self.R_a)) and self._Q_stationary
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(M - 1, -1, -1):
                 S_next, A_k, B_k, R_k = S[k + 1], A[k], B[k], R[k]
@@ -240,6 +244,9 @@ class Sequencer:
                 # Joseph form of eq. 18: a sum of PSD terms, so S stays PSD under round-off.
                 S_k = self.Q[k] + Phi[k].T @ (S_next @ Phi[k]) + K[k].T @ (R_k @ K[k])
                 S[k] = 0.5 * (S_k + S_k.T)
+                if stationary and np.array_equal(S[k], S[k + 1]):
+                    S[:k], K[:k], L[:k], Phi[:k] = S[k], K[k], L[k], Phi[k]
+                    break
         if overflow or not np.all(np.isfinite(S)):
             raise ValueError(
                 "A, B_a: the Riccati recursion overflowed over the horizon; the unstable part of A "
