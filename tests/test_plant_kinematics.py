@@ -6,6 +6,7 @@ differential drive, using the radius and track read off the URDF.
 import math
 
 import numpy as np
+import pytest
 
 from conftest import drive, travelled
 
@@ -62,3 +63,19 @@ def test_chair_turns_the_way_rep103_says(make_plant):
     plant = make_plant()
     trace = drive(plant, 3.0, 5.0, 2.0)
     assert trace[-1].theta > 0.3 and trace[-1].y > 0.05 and trace[-1].omega > 0
+
+
+def test_a_tyre_without_grip_slips_and_the_encoders_overcount(make_plant):
+    """Slip on demand: pulling away with the left wheel on a wet patch, the left wheel spins,
+    so its encoder says more than the chair travelled, and the gripping right wheel alone
+    pushes the chair round to the left."""
+    plant = make_plant()
+    plant.set_tyre_grip(left=0.02)
+    trace = drive(plant, 6.0, 6.0, 1.5)
+    left_angle, right_angle = plant.wheel_angles()
+    left_path = left_angle * plant.geometry.wheel_radius
+    assert left_path > travelled(trace) * 1.2
+    assert trace[-1].theta > 0.05
+    plant.set_tyre_grip(left=1.0)
+    with pytest.raises(ValueError, match="tyre grip"):
+        plant.set_tyre_grip(right=float("nan"))

@@ -262,6 +262,18 @@ class Plant:
         for motor in self.motors:
             motor.stop()
 
+    def set_tyre_grip(self, left: float | None = None, right: float | None = None) -> None:
+        """Change the friction coefficient of a drive tyre, e.g. to make a wheel slip on demand
+        (a wet floor under one wheel: 0.05). ``None`` leaves that tyre as it is; the floor's
+        own friction multiplies in, as Bullet combines the two."""
+        for value, joint in zip((left, right), self._drive):
+            if value is None:
+                continue
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"tyre grip must be a finite number ≥ 0, not {value!r}")
+            pb.changeDynamics(self.chair, joint, lateralFriction=float(value),
+                              physicsClientId=self._client)
+
     @property
     def time(self) -> float:
         """Simulated seconds since the plant was built (after settling)."""
