@@ -27,8 +27,9 @@ and, sweeping backwards from ``S(M) = Q(M)``, ``v(M) = Q(M) X^r(M)`` (eq. 12)::
 
 then forwards from ``X(0) = x0``: ``X(k+1) = A X + B U_a* + w``. The full derivation, its
 cross-references to eq. 9–19 and what the printed eq. 13–19 get wrong (eq. 15 lacks an inverse
-and a ``B_a^T``; the second term of eq. 19 has the wrong sign) are in ``docs/sequencer.md``. It is proven in ``tests/test_sequencer.py`` against the same cost stacked
-over the whole horizon as one KKT system.
+and a ``B_a^T``; the second term of eq. 19 has the wrong sign) are in ``docs/sequencer.md``.
+It is proven in ``tests/test_sequencer.py`` against the same cost stacked over the whole horizon
+as one KKT system.
 
 Cost of a plan: the Riccati sweep depends only on ``(A, B_a, Q_a, R_a, M)``, not on the reference,
 the human signal or the pose. ``Sequencer`` does that sweep once; ``Sequencer.plan`` then costs
