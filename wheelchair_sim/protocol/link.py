@@ -152,7 +152,7 @@ class Transmitter:
             frames.append(self.encode(FreshnessSync(link, freshness >> secoc.TRUNCATED_BITS), timestamp))
         return frames
 
-    def due_sync_frames(self, now: float) -> list[CommandLink]:
+    def due_sync_frames(self, now: float) -> list[can.Message]:
         """``sync_frames`` when a sync period has passed since the last (or none was sent)."""
         if self._key is None or (self._last_sync is not None and now - self._last_sync < self.sync_period):
             return []
@@ -165,6 +165,7 @@ class _Link:
     monitor: LinkMonitor
     last_counter: int | None = None  # unauthenticated links
     last_freshness: int | None = None  # authenticated links
+    sync_floor: int | None = None  # a SECOC_SYNC moved the link here; the next frame is at or above it
 
 
 class Receiver:
@@ -277,6 +278,8 @@ class Receiver:
 
     def _check_freshness(self, spec, can_id, node_id, link: _Link, counter: int, bits: int) -> int | Rejected:
         """Lost frames before this one, or the rejection (SecOC freshness and MAC check)."""
+        if link.sync_floor is not None:
+            return self._check_freshness_after_sync(spec, can_id, node_id, link, counter, bits)
         if link.last_freshness is None:
             return self._reject(Reason.STALE, can_id, node_id, spec, link, "freshness unknown until SECOC_SYNC")
         freshness, step = secoc.reconstruct(link.last_freshness, counter)
@@ -288,6 +291,18 @@ class Receiver:
             return self._reject(Reason.BAD_MAC, can_id, node_id, spec, link)
         link.last_freshness = freshness
         return step - 1
+
+    def _check_freshness_after_sync(self, spec, can_id, node_id, link: _Link, counter: int, bits: int):
+        # The sync said the next frame is in [floor, floor + 15]; up to max_counter_jump - 1 of
+        # them may be lost, so at most two freshness values have these low bits: try both.
+        floor = link.sync_floor
+        first, _ = secoc.reconstruct(floor - 1, counter)
+        candidates = [first] + ([first + 16] if first + 16 <= floor + 14 + self._max_jump else [])
+        for freshness in candidates:
+            if self._mac_ok(spec, can_id, freshness, bits):
+                link.last_freshness, link.sync_floor = freshness, None
+                return 0
+        return self._reject(Reason.BAD_MAC, can_id, node_id, spec, link)
 
     def _mac_ok(self, spec: dbc.MessageSpec, can_id: int, freshness: int, bits: int) -> bool:
         zeroed = bits & ~(spec.mac.mask | (spec.crc.mask if spec.crc else 0))
@@ -307,11 +322,14 @@ class Receiver:
             if not self._mac_ok(spec, can_id, floor, bits):
                 return self._reject(Reason.BAD_MAC, can_id, node_id, spec, link)
             target = self._link(node_id, self._catalog.by_function_code[int(sync.link)])
-            last = target.last_freshness
-            if last is not None and floor + 16 <= last:
+            # Where the link is: its last good freshness, or a floor an earlier sync promised.
+            known = target.last_freshness
+            if target.sync_floor is not None:
+                known = max(-1 if known is None else known, target.sync_floor - 1)
+            if known is not None and floor + 16 <= known:
                 return self._reject(Reason.STALE, can_id, node_id, spec, link, "freshness behind the link's")
-            if last is None or floor > last:
-                target.last_freshness = floor - 1  # the next frame, freshness >= floor, is one step on
+            if known is None or floor > known:
+                target.sync_floor = floor  # never backwards: a sync from before a restart stays out
         link.monitor.record_good(0, frame.timestamp if self._latency else None)
         self.received += 1
         return Received(sync, node_id, can_id, frame.timestamp, None, 0)
