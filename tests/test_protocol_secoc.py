@@ -115,11 +115,35 @@ def test_a_sender_restart_is_survived_without_accepting_old_frames():
     for sync in after.sync_frames():
         assert receiver.receive(sync).accepted
     assert all(result.accepted for result in drive(receiver, after, 20, clock))
+    link = receiver.link(NAV, "WHEEL_CMD")
+    assert link.lost == 0 and link.resyncs == 1  # a restart is not a billion lost frames
 
     for stale in captured + old_sync:  # nothing from before the restart gets back in
         result = receiver.receive(stale)
         assert not result.accepted and result.reason in (Reason.STALE, Reason.BAD_MAC, Reason.REPLAYED)
     assert all(result.accepted for result in drive(receiver, after, 3, clock))
+
+
+def test_lost_frames_are_counted_across_a_periodic_sync():
+    sender = nav()
+    receiver = synced_receiver(sender)
+    assert drive(receiver, sender, 1)[0].accepted
+    for _ in range(2):
+        sender.encode(m.WheelCommand(0.0, 0.0))  # lost
+    for sync in sender.sync_frames():
+        assert receiver.receive(sync).accepted
+    result = drive(receiver, sender, 1)[0]
+    assert result.accepted and result.lost_before == 2 and receiver.link(NAV, "WHEEL_CMD").lost == 2
+
+
+def test_a_duplicate_right_after_a_sync_is_still_replayed():
+    sender = nav()
+    receiver = synced_receiver(sender)
+    frame = sender.encode(m.WheelCommand(1.0, 1.0))
+    assert receiver.receive(frame).accepted
+    for sync in sender.sync_frames():
+        assert receiver.receive(sync).accepted
+    assert receiver.receive(frame).reason is Reason.REPLAYED
 
 
 def test_a_receiver_that_lost_many_frames_catches_up_at_the_next_sync():

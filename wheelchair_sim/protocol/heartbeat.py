@@ -19,6 +19,8 @@ from .messages import Health, Heartbeat, NodeState, NodeType
 from .settings import HeartbeatSettings
 
 Clock = Callable[[], float]
+# A clock stepped 0.01 s ten times reads 0.09999999999999999: a beat due at 0.1 is due then.
+TICK_TOLERANCE = 1e-9
 
 
 def default_period() -> float:
@@ -45,7 +47,7 @@ class HeartbeatSender:
     def due(self) -> Heartbeat | None:
         """The heartbeat to send now, or None if the period has not passed yet."""
         now = self._clock()
-        if now < self._next_due:
+        if now + TICK_TOLERANCE < self._next_due:
             return None
         # Keep to the period's grid; after a long pause, beat once and carry on from now.
         self._next_due += self.period

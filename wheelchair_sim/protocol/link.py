@@ -154,7 +154,7 @@ class Transmitter:
 
     def due_sync_frames(self, now: float) -> list[can.Message]:
         """``sync_frames`` when a sync period has passed since the last (or none was sent)."""
-        if self._key is None or (self._last_sync is not None and now - self._last_sync < self.sync_period):
+        if self._key is None or (self._last_sync is not None and now - self._last_sync + 1e-9 < self.sync_period):
             return []
         self._last_sync = now
         return self.sync_frames(now)
@@ -293,15 +293,23 @@ class Receiver:
         return step - 1
 
     def _check_freshness_after_sync(self, spec, can_id, node_id, link: _Link, counter: int, bits: int):
-        # The sync said the next frame is in [floor, floor + 15]; up to max_counter_jump - 1 of
-        # them may be lost, so at most two freshness values have these low bits: try both.
-        floor = link.sync_floor
-        first, _ = secoc.reconstruct(floor - 1, counter)
-        candidates = [first] + ([first + 16] if first + 16 <= floor + 14 + self._max_jump else [])
-        for freshness in candidates:
-            if self._mac_ok(spec, can_id, freshness, bits):
+        # The sync said the sender's next frame was in [floor, floor + 15]; it is above the last
+        # good one, and up to max_counter_jump - 1 frames may have been lost since. That window
+        # is under 32 wide, so at most two freshness values have these low bits: try both.
+        floor, known = link.sync_floor, link.last_freshness
+        if known is not None and secoc.reconstruct(known, counter)[1] == 0:
+            return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, "freshness repeated")
+        lowest = floor if known is None else max(floor, known + 1)
+        highest = max(floor + 15, lowest - 1) + self._max_jump - 1
+        first, _ = secoc.reconstruct(lowest - 1, counter)
+        for freshness in (first, first + 16):
+            if freshness <= highest and self._mac_ok(spec, can_id, freshness, bits):
+                lost = 0 if known is None else freshness - known - 1
+                if lost > 15 + self._max_jump:  # a sender restart or a long outage: loss unknown
+                    lost = 0
+                    link.monitor.record_resync()
                 link.last_freshness, link.sync_floor = freshness, None
-                return 0
+                return lost
         return self._reject(Reason.BAD_MAC, can_id, node_id, spec, link)
 
     def _mac_ok(self, spec: dbc.MessageSpec, can_id: int, freshness: int, bits: int) -> bool:
@@ -328,8 +336,9 @@ class Receiver:
                 known = max(-1 if known is None else known, target.sync_floor - 1)
             if known is not None and floor + 16 <= known:
                 return self._reject(Reason.STALE, can_id, node_id, spec, link, "freshness behind the link's")
-            if known is None or floor > known:
-                target.sync_floor = floor  # never backwards: a sync from before a restart stays out
+            # Never backwards (a sync from before a restart stays out): frames at or below the
+            # last good one stay refused, whatever the sync says.
+            target.sync_floor = floor if target.sync_floor is None else max(floor, target.sync_floor)
         link.monitor.record_good(0, frame.timestamp if self._latency else None)
         self.received += 1
         return Received(sync, node_id, can_id, frame.timestamp, None, 0)
