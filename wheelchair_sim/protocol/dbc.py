@@ -7,7 +7,7 @@ itself, all derived from it:
   (which message; the DBC defines each message at node id 0), bits 6..0 the sending node's id,
   1..127. So every frame names its sender, two nodes never send the same identifier, and lower
   function codes win arbitration. ``cantools decode -m 0x780`` reads a log of this bus.
-- **Link fields** are signals with reserved names: ``crc`` (8 bits, byte-aligned), ``counter``
+- **Link fields** are signals with reserved names: ``crc`` (byte 0), ``counter``
   (4 bits), ``mac`` (any width). Their positions come from the DBC; the link layer sets and
   reads them as bit fields of the little-endian frame, it never lays out a frame itself.
 - **Data id** (E2E): the message's ``E2EDataID`` attribute times 128 plus the node id.
@@ -86,6 +86,7 @@ class MessageSpec:
     cls: type
     fields: tuple[str, ...]  # the typed message's fields, in DBC signal order
     enums: tuple[tuple[str, type], ...]
+    converters: tuple[tuple[str, type | None], ...]  # the typed message's fields in order, enum or None
     checks: tuple[SignalCheck, ...]
     crc: BitField | None
     counter: BitField | None
@@ -131,8 +132,8 @@ def _spec(message: Message, source: str) -> MessageSpec:
         raise ConfigError(f"{where}: no typed message in wheelchair_sim.protocol.messages")
     signals = {signal.name: signal for signal in message.signals}
     link = {name: _bit_field(signals[name], where) for name in LINK_FIELDS if name in signals}
-    if "crc" in link and (link["crc"].length != 8 or link["crc"].start % 8):
-        raise ConfigError(f"{where}: crc must be one whole byte")
+    if "crc" in link and link["crc"] != BitField(0, 8):
+        raise ConfigError(f"{where}: crc must be byte 0 (as E2E profile 1 places it)")
     if "counter" in link and link["counter"].length != 4:
         raise ConfigError(f"{where}: counter must be 4 bits")
     payload = [signal for signal in message.signals if signal.name not in LINK_FIELDS]
@@ -153,6 +154,7 @@ def _spec(message: Message, source: str) -> MessageSpec:
         cls=cls,
         fields=tuple(signal.name for signal in payload),
         enums=enums,
+        converters=tuple((name, dict(enums).get(name)) for name in (field.name for field in dataclasses.fields(cls))),
         checks=tuple(_check(signal, where) for signal in payload),
         crc=link.get("crc"),
         counter=link.get("counter"),

@@ -73,10 +73,6 @@ class EncodeError(ValueError):
     """A message that cannot be sent as it stands (a value out of its DBC range, NaN)."""
 
 
-def _without(data: bytes, index: int) -> bytes:
-    return data[:index] + data[index + 1:]
-
-
 class Transmitter:
     """Encodes one node's messages, keeping a counter and freshness value per message.
 
@@ -107,11 +103,16 @@ class Transmitter:
         """The frame for ``message`` (a typed message from ``messages``)."""
         spec = self._catalog.by_class[type(message)]
         values = {}
-        for name in spec.fields:
-            value = getattr(message, name)
-            if isinstance(value, float) and not math.isfinite(value):
-                raise EncodeError(f"{spec.name}.{name} is {value}; only finite values can be sent")
-            values[name] = value
+        # The DBC range is checked here rather than by cantools' strict mode: the same rule,
+        # without its per-call overhead, and NaN (which compares false with everything) refused.
+        for check in spec.checks:
+            value = getattr(message, check.name)
+            if not check.minimum <= value <= check.maximum:
+                if value != value or value in (math.inf, -math.inf):
+                    raise EncodeError(f"{spec.name}.{check.name} is {value}; only finite values can be sent")
+                raise EncodeError(f"{spec.name}.{check.name}={value} is outside its DBC range "
+                                  f"[{check.minimum:g}, {check.maximum:g}]")
+            values[check.name] = value
         if spec.counter is not None:
             freshness = self._next.get(spec.function_code, self._start)
             self._next[spec.function_code] = freshness + 1
@@ -125,8 +126,8 @@ class Transmitter:
         if spec.mac is not None:
             values["mac"] = 0
         try:
-            data = spec.dbc.encode(values, scaling=True, strict=True)
-        except Exception as error:  # cantools' EncodeError, or a value it cannot convert
+            data = spec.dbc.encode(values, scaling=True, strict=False)
+        except Exception as error:  # a value cantools cannot convert
             raise EncodeError(f"{spec.name}: {error}") from None
         return self._frame(spec, int.from_bytes(data, "little"), freshness, timestamp)
 
@@ -135,11 +136,9 @@ class Transmitter:
         if spec.mac is not None and self._key is not None:
             unprotected = frame.to_bytes(spec.length, "little")
             frame = spec.mac.put(frame, self._key.mac(secoc.mac_input(can_id, freshness, unprotected), spec.mac.length))
-        data = frame.to_bytes(spec.length, "little")
-        if spec.crc is not None:
-            index = spec.crc.start // 8
-            crc = e2e.frame_crc(spec.data_id(self.node_id), _without(data, index))
-            data = data[:index] + bytes((crc,)) + data[index + 1:]
+        data = bytearray(frame.to_bytes(spec.length, "little"))
+        if spec.crc is not None:  # byte 0, over the rest
+            data[0] = e2e.frame_crc(spec.data_id(self.node_id), data[1:])
         return can.Message(arbitration_id=can_id, data=data, is_extended_id=False, timestamp=timestamp)
 
     def sync_frames(self, timestamp: float = 0.0) -> list[can.Message]:
@@ -230,14 +229,12 @@ class Receiver:
         if spec is None or node_id == 0:
             return self._reject(Reason.UNKNOWN_ID, can_id, None, None)
         link = self._link(node_id, spec)
-        data = bytes(frame.data)
+        data = frame.data
         if len(data) != spec.length or frame.dlc != spec.length:
             return self._reject(Reason.WRONG_LENGTH, can_id, node_id, spec, link, f"{len(data)} bytes")
         bits = int.from_bytes(data, "little")
-        if spec.crc is not None:
-            index = spec.crc.start // 8
-            if data[index] != e2e.frame_crc(spec.data_id(node_id), _without(data, index)):
-                return self._reject(Reason.BAD_CRC, can_id, node_id, spec, link)
+        if spec.crc is not None and data[0] != e2e.frame_crc(spec.data_id(node_id), data[1:]):
+            return self._reject(Reason.BAD_CRC, can_id, node_id, spec, link)
         if spec.name == _SYNC:
             return self._receive_sync(frame, spec, node_id, link, data, bits)
         lost = 0
@@ -357,10 +354,8 @@ class Receiver:
 
     @staticmethod
     def _typed(spec: dbc.MessageSpec, values: dict):
-        kwargs = {name: values[name] for name in spec.fields}
-        for name, enum_type in spec.enums:
-            kwargs[name] = enum_type(kwargs[name])
-        return spec.cls(**kwargs)
+        return spec.cls(*[values[name] if convert is None else convert(values[name])
+                          for name, convert in spec.converters])
 
     def _reject(self, reason: Reason, can_id: int, node_id: int | None, spec: dbc.MessageSpec | None,
                 link: _Link | None = None, detail: str = "") -> Rejected:
