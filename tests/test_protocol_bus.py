@@ -6,7 +6,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import can
 import pytest
 
 from wheelchair_sim.config import ConfigError

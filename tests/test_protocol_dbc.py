@@ -6,7 +6,7 @@ import cantools
 import pytest
 
 from wheelchair_sim.config import ConfigError
-from wheelchair_sim.protocol import dbc, messages
+from wheelchair_sim.protocol import dbc
 from wheelchair_sim.resources import config_path
 
 DESIGN_MESSAGES = {"ESTOP", "WHEEL_CMD", "JOYSTICK", "WHEEL_ODOM", "IMU", "POSE", "POSE_HEADING", "STATUS",
@@ -91,7 +91,7 @@ def test_enumerations_mirror_the_dbc_value_tables():
             assert hints[name] is enum_type
 
 
-def test_data_ids_are_distinct(tmp_path):
+def test_data_ids_are_distinct():
     data_ids = [spec.e2e_data_id for spec in CATALOG]
     assert len(set(data_ids)) == len(data_ids) and 0 not in data_ids
 

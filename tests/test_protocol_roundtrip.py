@@ -79,10 +79,17 @@ def test_values_are_rounded_to_the_nearest_step_not_truncated():
     (m.Joystick(1001, 0), "forward"),
     (m.WheelCommand(float("nan"), 0.0), "only finite values"),
     (m.Status(m.DriveMode.HUMAN, m.Maneuver.NONE, m.Failsafe.NONE, m.FailsafeCause.NONE, float("inf")), "finite"),
+    (m.Heartbeat(m.NodeType.PLANT, 5, m.Health.OK, 1.0), "none of the DBC's values"),  # state 5 is undefined
+    (m.Joystick("full", 0), "not a number"),
 ])
 def test_a_message_out_of_its_dbc_range_is_refused_when_sent(message, complaint):
     with pytest.raises(EncodeError, match=complaint):
         Transmitter(1).encode(message)
+
+
+def test_a_transmitter_refuses_to_authenticate_what_is_not_a_command():
+    with pytest.raises(ValueError, match="POSE not authenticated"):
+        Transmitter(1, sends=("POSE",))
 
 
 def test_covariance_saturates_when_made_from_variances():

@@ -23,7 +23,7 @@ import can
 
 from . import dbc, e2e, secoc
 from .link_monitor import LinkMonitor, LinkTimeouts
-from .messages import CommandLink, EmergencyStop, FreshnessSync
+from .messages import CommandLink, FreshnessSync
 from .settings import ProtocolSettings
 
 Clock = Callable[[], float]
@@ -97,7 +97,11 @@ class Transmitter:
         self._last_sync: float | None = None
         # Every node may have to send ESTOP, so receivers must know its freshness beforehand.
         self._command_links = {CommandLink.ESTOP}
-        self._command_links.update(CommandLink[name] for name in sends if name in CommandLink.__members__)
+        unknown = sorted(set(sends) - set(CommandLink.__members__))
+        if unknown:
+            raise ValueError(f"sends: {', '.join(unknown)} not authenticated command messages "
+                             f"({', '.join(CommandLink.__members__)})")
+        self._command_links.update(CommandLink[name] for name in sends)
 
     def encode(self, message, timestamp: float = 0.0) -> can.Message:
         """The frame for ``message`` (a typed message from ``messages``)."""
@@ -107,11 +111,17 @@ class Transmitter:
         # without its per-call overhead, and NaN (which compares false with everything) refused.
         for check in spec.checks:
             value = getattr(message, check.name)
-            if not check.minimum <= value <= check.maximum:
+            try:
+                in_range = check.minimum <= value <= check.maximum
+            except TypeError:
+                raise EncodeError(f"{spec.name}.{check.name} is {value!r}, not a number") from None
+            if not in_range:
                 if value != value or value in (math.inf, -math.inf):
                     raise EncodeError(f"{spec.name}.{check.name} is {value}; only finite values can be sent")
                 raise EncodeError(f"{spec.name}.{check.name}={value} is outside its DBC range "
                                   f"[{check.minimum:g}, {check.maximum:g}]")
+            if check.choices is not None and value not in check.choices:
+                raise EncodeError(f"{spec.name}.{check.name}={value} is none of the DBC's values")
             values[check.name] = value
         if spec.counter is not None:
             freshness = self._next.get(spec.function_code, self._start)
@@ -365,4 +375,4 @@ class Receiver:
         return Rejected(reason, can_id, node_id, spec.name if spec else None, detail)
 
 
-__all__ = ["EmergencyStop", "EncodeError", "Reason", "Received", "Receiver", "Rejected", "Transmitter"]
+__all__ = ["EncodeError", "Reason", "Received", "Receiver", "Rejected", "Transmitter"]
