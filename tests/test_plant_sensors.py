@@ -66,7 +66,7 @@ def world_velocity(truth):
 def test_noiseless_imu_agrees_with_ground_truth_up_to_its_resolution(make_plant):
     imu = ImuConfig().noiseless()
     plant = make_plant(imu=imu.model_dump())
-    rows = record(plant, 4.0, 6.0, 4.0)  # speed up into a steady left arc
+    rows = record(plant, 4.0, 6.0, 4.0)  # speed up (both wheels for 0.25 s) into a left arc
     for row in rows:
         assert abs(row["imu"].yaw_rate - row["mean_rate"]) <= imu.gyro_resolution / 2 + 1e-12
     # The accelerometer reports the mean acceleration over each sample period, in the body
@@ -81,7 +81,7 @@ def test_noiseless_imu_agrees_with_ground_truth_up_to_its_resolution(make_plant)
         assert after["imu"].accel_forward == pytest.approx(forward, abs=imu.accel_resolution + 0.004)
         assert after["imu"].accel_lateral == pytest.approx(lateral, abs=imu.accel_resolution + 0.004)
     # and that is what an accelerometer should see: the ramp, then the centripetal v·ω
-    assert np.median([r["imu"].accel_forward for r in rows if 0.1 < r["truth"].time < 0.5]) == \
+    assert np.median([r["imu"].accel_forward for r in rows if 0.03 < r["truth"].time < 0.22]) == \
         pytest.approx(plant.config.motor.acceleration_ramp * plant.geometry.wheel_radius, rel=0.01)
     steady = [row for row in rows if row["truth"].time > 2.0]
     assert np.median([r["imu"].accel_lateral for r in steady]) == pytest.approx(

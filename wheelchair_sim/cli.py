@@ -1,6 +1,10 @@
 """The ``wheelchair-sim`` command line.
 
     wheelchair-sim drive [WORLD] [--manoeuvre FILE] [--seed N] [--png FILE] [--gui]
+    wheelchair-sim run [SCENARIO] [--out DIR] [--seed N] [--duration S] [--quiet]
+    wheelchair-sim replay LOG --only MESSAGE [...] [--scenario FILE] [--out DIR]
+    wheelchair-sim node NAME --scenario SCENARIO [--bus PROFILE]
+    wheelchair-sim launch SCENARIO [--bus PROFILE] [--without NODE ...]
     wheelchair-sim render [WORLD] [--output FILE] [--view oblique|top]
     wheelchair-sim urdf [--spec FILE] [--output FILE]
 
@@ -24,6 +28,7 @@ from .resources import config_path
 from .world import load_world
 
 DEFAULT_WORLD = "worlds/demo.yaml"
+DEFAULT_SCENARIO = "joystick_drive"
 DEFAULT_MANOEUVRE = "manoeuvres/demo.yaml"
 
 
@@ -89,6 +94,52 @@ def _drive(args: argparse.Namespace) -> int:
         return 1 if touched else 0
 
 
+def _print_run(result, out_dir: Path) -> None:
+    summary = result.summary()
+    bus = summary["bus"]
+    print(f"{result.scenario.name}: {result.duration:.1f} s simulated in {result.wall_time:.1f} s "
+          f"({result.duration / max(result.wall_time, 1e-9):.1f}× real time); "
+          f"{bus['frames']} frames, bus load {100 * bus['load']:.1f} %")
+    for name, node in summary["nodes"].items():
+        rejected = sum(node["rejected"].values())
+        print(f"  {name}: sent {node['sent']}, rejected {rejected}"
+              + (f" {node['rejected']}" if rejected else "")
+              + (f", handler errors {node['handler_errors']}" if node["handler_errors"] else ""))
+        for event in node["events"]:
+            print(f"    {event}")
+    for name, node in result.nodes.items():
+        truth = getattr(node, "truth", None)
+        if truth:
+            end = truth[-1].truth
+            print(f"  chair: ends at x {end.x:.2f} m, y {end.y:.2f} m, "
+                  f"θ {math.degrees(end.theta):.1f}°")
+    print(f"  log: {result.log_path}; summary: {out_dir / 'summary.json'}")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .runtime.lockstep import run_scenario
+    from .runtime.scenario import load_scenario
+
+    overrides = {key: value for key, value in (("seed", args.seed), ("duration", args.duration))
+                 if value is not None}
+    if args.log_format:
+        overrides["log"] = {"format": args.log_format}
+    loaded = load_scenario(args.scenario or DEFAULT_SCENARIO, **overrides)
+    out_dir = Path(args.out) if args.out else Path("out") / loaded.name
+    result = run_scenario(loaded, out_dir, progress=not args.quiet)
+    _print_run(result, out_dir)
+    return 0
+
+
+def _replay(args: argparse.Namespace) -> int:
+    from .runtime.replay import replay
+
+    out_dir = Path(args.out) if args.out else Path(args.log).parent / "replay"
+    result = replay(args.log, args.only, args.scenario, out_dir, progress=not args.quiet)
+    _print_run(result, out_dir)
+    return 0
+
+
 def _render(args: argparse.Namespace) -> int:
     from .render import render_png
 
@@ -121,6 +172,25 @@ def parser() -> argparse.ArgumentParser:
     drive.add_argument("--png", help="write a picture of the end of the run here")
     drive.add_argument("--gui", action="store_true", help="show pybullet's window")
     drive.set_defaults(run=_drive)
+
+    run = commands.add_parser("run", help="run a scenario headless, all nodes in lockstep")
+    run.add_argument("scenario", nargs="?",
+                     help=f"scenario file or shipped name (default: {DEFAULT_SCENARIO})")
+    run.add_argument("--out", help="folder for the bus log and summary (default: out/SCENARIO)")
+    run.add_argument("--seed", type=int, help="override the scenario's seed")
+    run.add_argument("--duration", type=float, help="override the scenario's duration, s")
+    run.add_argument("--log-format", choices=["log", "asc", "blf"], help="bus log format")
+    run.add_argument("--quiet", action="store_true", help="no progress line")
+    run.set_defaults(run=_run)
+
+    replay = commands.add_parser("replay", help="feed recorded frames into a new lockstep run")
+    replay.add_argument("log", help="a bus log (.log, .asc, .blf)")
+    replay.add_argument("--only", nargs="+", required=True, metavar="MESSAGE",
+                        help="messages to replay, e.g. JOYSTICK")
+    replay.add_argument("--scenario", help="scenario to run (default: scenario.yaml beside the log)")
+    replay.add_argument("--out", help="output folder (default: replay/ beside the log)")
+    replay.add_argument("--quiet", action="store_true")
+    replay.set_defaults(run=_replay)
 
     render = commands.add_parser("render", help="picture a world and the chair, headless")
     render.add_argument("world", nargs="?", help=f"world file (default: configs/{DEFAULT_WORLD})")

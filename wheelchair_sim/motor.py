@@ -30,7 +30,8 @@ class MotorConfig(Strict):
     """Controller settings; the speed and torque limits come from the URDF's joint limits."""
 
     acceleration_ramp: pydantic.PositiveFloat = pydantic.Field(
-        8.0, description="rad/s² at the wheel (≈1.4 m/s² with a 0.17 m wheel)")
+        16.0, description="rad/s² at the wheel (2.7 m/s² with a 0.17 m wheel: above any drive "
+        "profile's deceleration, below the loaded chair's tipping acceleration of about 3 m/s²)")
 
 
 class MotorController:

@@ -1,0 +1,60 @@
+"""Every node type keeps the node contract: it beats, survives garbage, honours its clock."""
+import pytest
+
+from wheelchair_sim.nodes.base import Node
+from wheelchair_sim.nodes.checker import ContractViolation, check_node
+from wheelchair_sim.nodes.registry import NODE_TYPES, build
+from wheelchair_sim.nodes.replay_node import ReplayNode
+from wheelchair_sim.protocol import Transmitter
+from wheelchair_sim.protocol.messages import Joystick
+
+
+@pytest.mark.parametrize("type_name", sorted(NODE_TYPES))
+def test_every_registered_node_type_keeps_the_contract(type_name):
+    check_node(lambda context: build(type_name, type_name, 42, context))
+
+
+def test_the_replay_node_keeps_the_contract():
+    recorded = Transmitter(20)
+    frames = [recorded.encode(Joystick(forward=10 * t, turn=0), timestamp=t / 100) for t in range(50)]
+    check_node(lambda context: ReplayNode("replay", 20, context, frames))
+
+
+class Sleepy(Node):
+    """Breaks the contract: it reads the wall clock."""
+
+    def __init__(self, name, node_id, context):
+        super().__init__(name, node_id, context)
+        self.every(0.05, self._peek)
+
+    def _peek(self):
+        import time
+        self.last_peek = time.monotonic()
+
+
+class Fragile(Node):
+    subscribes = ("JOYSTICK",)
+
+    def handle(self, frame):
+        if frame.dlc != 8:
+            raise ValueError("short frame")
+        return super().handle(frame)
+
+
+class Mute(Node):
+    def _beat(self):
+        pass
+
+
+@pytest.mark.parametrize("cls, complaint", [
+    (Mute, "beat 0 times"),
+    (Fragile, "raised on a garbage frame"),
+])
+def test_the_checker_catches_a_node_that_breaks_the_contract(cls, complaint):
+    with pytest.raises(ContractViolation, match=complaint):
+        check_node(lambda context: cls("bad", 7, context))
+
+
+def test_the_checker_catches_a_node_reading_the_wall_clock():
+    with pytest.raises(ContractViolation, match=r"read the wall clock \(in test_node_contract\)"):
+        check_node(lambda context: Sleepy("sleepy", 7, context))

@@ -1,0 +1,119 @@
+"""A wheelchair drive profile: how the joystick maps to motion, and the limits on that motion.
+
+Power-chair controllers (R-Net, VR2, LiNX) carry a drive profile per user: maximum forward and
+reverse speed, maximum turn rate, acceleration and deceleration, smoothed so the occupant is
+not jerked. This module is that profile as plain math:
+
+- :func:`stick_to_velocity`: a joystick deflection (−1000…1000 each axis, MAVLink
+  MANUAL_CONTROL convention) to a body-frame demand ``(v, ω)``: ``v`` in m/s (forward
+  positive), ``ω`` in rad/s (counter-clockwise positive, REP 103), proportional to deflection
+  and scaled to the profile's maxima (reverse to the reverse maximum);
+- :class:`MotionLimiter`: follows a demand ``(v, ω)`` step by step so that speed, acceleration
+  (speeding up), deceleration (slowing down) and jerk never exceed the profile, for each of the
+  two channels; what leaves it is what the chair may do;
+- :func:`wheel_speeds`: ``(v, ω)`` to left and right wheel angular speeds of a differential
+  drive, ``ω_L = (v − ω·b/2)/r``, ``ω_R = (v + ω·b/2)/r`` (b the track, r the wheel radius).
+"""
+from __future__ import annotations
+
+import math
+
+import pydantic
+
+from .chair import ChairSpec
+from .config import Strict
+
+Positive = pydantic.PositiveFloat
+_CHAIR = ChairSpec()
+
+
+class DriveProfile(Strict):
+    """Limits of one drive profile (defaults: an indoor power chair, DESIGN.md)."""
+
+    max_forward_speed: Positive = pydantic.Field(1.67, description="m/s (6 km/h)")
+    max_reverse_speed: Positive = pydantic.Field(0.6, description="m/s")
+    max_turn_rate: Positive = pydantic.Field(2.0, description="rad/s")
+    acceleration: Positive = pydantic.Field(1.0, description="m/s², speeding up")
+    deceleration: Positive = pydantic.Field(2.0, description="m/s², slowing down")
+    emergency_deceleration: Positive = pydantic.Field(
+        2.5, description="m/s², failsafe and ESTOP stops (no jerk limit)")
+    jerk: Positive = pydantic.Field(6.0, description="m/s³")
+    turn_acceleration: Positive = pydantic.Field(3.0, description="rad/s²")
+    turn_jerk: Positive = pydantic.Field(15.0, description="rad/s³")
+    wheel_radius: Positive = pydantic.Field(_CHAIR.drive_wheel_radius, description="m")
+    track: Positive = pydantic.Field(_CHAIR.track, description="m")
+
+
+def stick_to_velocity(forward: int, turn: int, profile: DriveProfile) -> tuple[float, float]:
+    """Body-frame demand (m/s, rad/s) of a joystick deflection (thousandths of full scale)."""
+    f = max(-1000, min(1000, forward)) / 1000
+    t = max(-1000, min(1000, turn)) / 1000
+    v = f * (profile.max_forward_speed if f >= 0 else profile.max_reverse_speed)
+    return v, t * profile.max_turn_rate
+
+
+def wheel_speeds(v: float, omega: float, wheel_radius: float, track: float) -> tuple[float, float]:
+    """Left and right wheel angular speeds (rad/s) for body speed ``v`` and yaw rate ``omega``."""
+    return (v - omega * track / 2) / wheel_radius, (v + omega * track / 2) / wheel_radius
+
+
+class _Channel:
+    """One jerk-limited channel: value, its rate, and how it may change."""
+
+    def __init__(self, maximum_up: float, maximum_down: float, jerk: float,
+                 low: float, high: float) -> None:
+        self.value = 0.0
+        self.rate = 0.0
+        self.up, self.down, self.jerk = maximum_up, maximum_down, jerk
+        self.low, self.high = low, high
+
+    def follow(self, target: float, dt: float, emergency: float | None = None) -> float:
+        """Move towards ``target``; ``emergency`` (a deceleration) brakes without a jerk limit."""
+        target = min(self.high, max(self.low, target))
+        error = target - self.value
+        # speeding up = moving away from zero; the profile allows less of that than braking
+        away = error * self.value > 0 or (self.value == 0 and error != 0)
+        if emergency is not None and not away:
+            self.rate = math.copysign(min(emergency, abs(error) / dt), error)
+        else:
+            limit = self.up if away else self.down
+            # the largest rate from which the jerk limit can still bring the rate to zero
+            wanted = math.copysign(min(limit, math.sqrt(2 * self.jerk * abs(error))), error)
+            step = self.jerk * dt
+            self.rate += max(-step, min(step, wanted - self.rate))
+        new = self.value + self.rate * dt
+        if (target - new) * error <= 0:  # reached or passed the target: settle on it
+            new, self.rate = target, 0.0
+        self.value = new
+        return new
+
+
+class MotionLimiter:
+    """Follows a demand ``(v, ω)`` within a drive profile; call :meth:`step` every ``dt``."""
+
+    def __init__(self, profile: DriveProfile) -> None:
+        self.profile = p = profile
+        self._v = _Channel(p.acceleration, p.deceleration, p.jerk,
+                           -p.max_reverse_speed, p.max_forward_speed)
+        self._omega = _Channel(p.turn_acceleration, p.turn_acceleration, p.turn_jerk,
+                               -p.max_turn_rate, p.max_turn_rate)
+
+    @property
+    def velocity(self) -> tuple[float, float]:
+        """What the chair is being asked for now: (m/s, rad/s)."""
+        return self._v.value, self._omega.value
+
+    def step(self, v: float, omega: float, dt: float, emergency: bool = False) -> tuple[float, float]:
+        """One step towards the demand; ``emergency`` ignores it and brakes to a stop at the
+        emergency deceleration, with no jerk limit (failsafes and ESTOP)."""
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            raise ValueError(f"demand ({v!r}, {omega!r}) is not finite")
+        if emergency:
+            p = self.profile
+            return (self._v.follow(0.0, dt, p.emergency_deceleration),
+                    self._omega.follow(0.0, dt, p.turn_acceleration))
+        return self._v.follow(v, dt), self._omega.follow(omega, dt)
+
+    @property
+    def stopped(self) -> bool:
+        return self._v.value == 0.0 and self._omega.value == 0.0

@@ -1,0 +1,106 @@
+"""The plant node: the simulated chair's motor controllers and sensors on the bus.
+
+It stands where a real chair's power module and sensors stand. It owns a
+:class:`~wheelchair_sim.plant.Plant` and
+
+- steps its physics at the plant's rate (240 Hz) as a periodic task of its own clock;
+- applies each good WHEEL_CMD to the motor controllers (``DRIVE``: the set-points; ``BRAKE``:
+  both to zero, ramped at the motors' deceleration); a set-point the motors refuse (NaN) is
+  counted and the previous one stays;
+- stops the motors when WHEEL_CMD goes stale (a real power module's command watchdog), and
+  stays stopped until commands come again;
+- sends WHEEL_ODOM (encoder counts modulo 2**24, as the DBC carries them) and IMU at their
+  DBC rates;
+- records ground truth for metrics, which never goes on the bus.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import pydantic
+
+from ..config import Strict
+from ..motor import SetPointRejected
+from ..plant import GroundTruth, Plant, PlantConfig
+from ..protocol import LinkState, dbc
+from ..protocol.messages import Imu, NodeType, WheelCommand, WheelMode, WheelOdometry
+from .base import Node, RunContext
+
+
+class PlantNodeConfig(Strict):
+    plant: PlantConfig = PlantConfig()
+    truth_rate_hz: pydantic.PositiveFloat = pydantic.Field(
+        20.0, description="how often ground truth and clearance are recorded for metrics")
+
+
+@dataclass(frozen=True)
+class TruthSample:
+    """Ground truth with the set-points in force, for metrics."""
+
+    truth: GroundTruth
+    set_points: tuple[float, float]
+    min_clearance: float
+
+
+class PlantNode(Node):
+    node_type = NodeType.PLANT
+    subscribes = ("WHEEL_CMD",)
+    Config = PlantNodeConfig
+
+    def __init__(self, name: str, node_id: int, context: RunContext,
+                 config: PlantNodeConfig | None = None) -> None:
+        super().__init__(name, node_id, context)
+        self.config = config or PlantNodeConfig()
+        plant_config = self.config.plant.model_copy(update={"seed": context.seed + node_id})
+        self.plant = Plant(context.world, plant_config)
+        self.truth: list[TruthSample] = []
+        self.rejected_set_points = 0
+        self._commanded = False  # a WHEEL_CMD is in force
+        catalog = dbc.default_catalog()
+        self.every(self.plant.dt, self.plant.step, "physics")
+        self.every(catalog.by_name["WHEEL_ODOM"].cycle_time, self._send_odometry, "odometry")
+        self.every(catalog.by_name["IMU"].cycle_time, self._send_imu, "imu")
+        self.every(1.0 / self.config.truth_rate_hz, self._record_truth, "truth")
+        self.every(0.01, self._watch_commands, "command watchdog")
+
+    def on_message(self, received) -> None:
+        command = received.message
+        if not isinstance(command, WheelCommand):
+            return
+        if command.mode is WheelMode.BRAKE:
+            self.plant.stop()
+        else:
+            try:
+                self.plant.set_wheel_speeds(command.left, command.right)
+            except SetPointRejected:
+                self.rejected_set_points += 1
+                return
+        self._commanded = True
+
+    def _watch_commands(self) -> None:
+        if not self._commanded:
+            return
+        links = [monitor for (_, message), monitor in self.receiver.links.items()
+                 if message == "WHEEL_CMD"]
+        if all(monitor.state is not LinkState.OK for monitor in links):
+            self.plant.stop()
+            self._commanded = False
+            self.note("WHEEL_CMD stale: motors stopped")
+
+    def _send_odometry(self) -> None:
+        left, right = self.plant.encoder_ticks()
+        modulus = WheelOdometry.TICK_MODULUS
+        self.send(WheelOdometry(left % modulus, right % modulus))
+
+    def _send_imu(self) -> None:
+        sample = self.plant.imu_sample()
+        self.send(Imu(sample.yaw_rate, sample.accel_forward, sample.accel_lateral))
+
+    def _record_truth(self) -> None:
+        self.truth.append(TruthSample(self.plant.truth,
+                                      tuple(m.set_point for m in self.plant.motors),
+                                      self.plant.min_clearance()))
+
+    def close(self) -> None:
+        self.plant.close()
+        super().close()

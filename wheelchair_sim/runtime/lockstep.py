@@ -1,0 +1,276 @@
+"""The lockstep runner: every node in one process, on one simulated clock, with the physics.
+
+Time is simulated and advances from event to event, so a run goes as fast as the computer
+can, and one scenario with one seed gives one bus log, frame for frame:
+
+- each node's tasks run at their due times on the shared :class:`SimClock` (the plant node's
+  240 Hz physics is one of them);
+- frames a node sends go through its link impairment (if the scenario has one), then onto
+  the simulated bus: a single wire at the scenario's bitrate, where the waiting frame with
+  the lowest identifier wins arbitration and holds the wire for its bit-stuffed wire time
+  (:mod:`~wheelchair_sim.runtime.wire`); when it has been sent, every other node whose
+  acceptance filter takes it receives it;
+- everything that happens at one instant is ordered by a fixed rule (frames ending before
+  tasks due, then the scenario's node order, then the order things were queued), never by
+  chance;
+- every frame on the wire is written to the bus log through python-can's writers, stamped
+  with the simulated time it finished.
+"""
+from __future__ import annotations
+
+import heapq
+import itertools
+import json
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import can
+import numpy as np
+import yaml
+
+from ..nodes import registry
+from ..nodes.base import Node, RunContext
+from ..protocol import dbc, secoc
+from .impairments import ImpairedLink
+from .scenario import LoadedScenario
+from .wire import wire_time
+
+_FRAME_DONE, _TASK, _ARBITRATE = 0, 1, 2  # event kinds, in the order they run at one instant
+LOG_CHANNEL = "vcan0"  # the channel name written in logs, so can.player can put them on vcan0
+
+
+class SimClock:
+    """The simulated clock: seconds since the run started, set by the runner."""
+
+    __slots__ = ("now",)
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+@dataclass
+class BusStats:
+    frames: int = 0
+    bits: int = 0
+    busy_time: float = 0.0
+    queued_max: int = 0
+    by_message: dict[str, int] = field(default_factory=dict)
+
+    def load(self, duration: float) -> float:
+        """Share of the time the wire was busy."""
+        return self.busy_time / duration if duration > 0 else 0.0
+
+
+@dataclass
+class RunResult:
+    """What a lockstep run leaves behind."""
+
+    scenario: LoadedScenario
+    nodes: dict[str, Node]
+    duration: float
+    bus: BusStats
+    links: dict[str, ImpairedLink]
+    log_path: Path | None
+    wall_time: float
+
+    def node(self, name: str) -> Node:
+        return self.nodes[name]
+
+    def summary(self) -> dict:
+        return {
+            "scenario": self.scenario.source,
+            "seed": self.scenario.scenario.seed,
+            "simulated_s": round(self.duration, 6),
+            "wall_s": round(self.wall_time, 3),
+            "bus": {"frames": self.bus.frames, "load": round(self.bus.load(self.duration), 4),
+                    "by_message": dict(sorted(self.bus.by_message.items()))},
+            "impairments": {name: {"offered": link.counts.offered, "lost": link.counts.lost,
+                                   "corrupted": link.counts.corrupted,
+                                   "duplicated": link.counts.duplicated}
+                            for name, link in self.links.items()},
+            "nodes": {name: {"sent": node.stats.sent, "encode_errors": node.stats.encode_errors,
+                             "handler_errors": node.stats.handler_errors,
+                             "task_errors": node.stats.task_errors,
+                             "rejected": {r.name: n for r, n in node.receiver.rejections.items()},
+                             "links": node.link_summary(),
+                             "events": [f"{e.time:.3f} {e.text}" for e in node.stats.events]}
+                      for name, node in self.nodes.items()},
+        }
+
+
+class LockstepRun:
+    """One run of a loaded scenario; :meth:`run` it, then read :class:`RunResult`."""
+
+    def __init__(self, loaded: LoadedScenario, out_dir: str | Path | None = None, *,
+                 key: secoc.SecretKey | None = None, progress: bool = False) -> None:
+        scenario = loaded.scenario
+        self.loaded = loaded
+        self.clock = SimClock()
+        self.context = RunContext(self.clock, seed=scenario.seed, world=loaded.world,
+                                  settings=loaded.protocol, key=key)
+        self.nodes: list[Node] = []
+        for entry in scenario.nodes:
+            self.nodes.append(registry.node_class(entry.type)(
+                entry.name, entry.node_id, self.context, loaded.params[entry.name]))
+        self.bitrate = scenario.bitrate
+        self.progress = progress
+        catalog = dbc.default_catalog()
+        function_codes = {spec.name: spec.function_code for spec in catalog}
+        # acceptance filters: function codes each node takes
+        self._accepts = [frozenset(function_codes[name] for name in node.accepts())
+                         for node in self.nodes]
+        self._names = {spec.function_code: spec.name for spec in catalog}
+        seeds = np.random.SeedSequence(scenario.seed).spawn(len(scenario.impairments) + 1)
+        self.links: dict[str, ImpairedLink] = {}
+        self._impair: dict[tuple[int, int | None], ImpairedLink] = {}
+        ids = {node.name: node.node_id for node in self.nodes}
+        for impairment, seed in zip(scenario.impairments, seeds[1:]):
+            link = ImpairedLink(impairment, np.random.default_rng(seed))
+            code = function_codes[impairment.message] if impairment.message else None
+            self._impair[(ids[impairment.sender], code)] = link
+            self.links[f"{impairment.sender}/{impairment.message or '*'}"] = link
+        self.bus = BusStats()
+        self.out_dir = Path(out_dir) if out_dir is not None else None
+        self.log_path: Path | None = None
+        self._writer = None
+        if self.out_dir is not None:
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+            self.log_path = self.out_dir / f"bus.{scenario.log.format}"
+            self._writer = can.Logger(str(self.log_path))
+            # the scenario as run, with its world inline, so the run can be replayed
+            dumped = scenario.model_dump(mode="json", exclude_defaults=True)
+            dumped["world"] = loaded.world.model_dump(mode="json", exclude_defaults=True)
+            dumped["protocol"] = loaded.protocol.model_dump(mode="json", exclude_defaults=True)
+            (self.out_dir / "scenario.yaml").write_text(yaml.safe_dump(dumped, sort_keys=False))
+        self._events: list = []
+        self._sequence = itertools.count()
+        self._waiting: list = []  # frames waiting for the wire: (id, seq, frame, sender index)
+        self._wire_busy_until = 0.0
+        self._wire_idle = True
+
+    def add_node(self, node: Node) -> None:
+        """Add a node built on this run's context (before :meth:`run`)."""
+        function_codes = {spec.name: spec.function_code for spec in dbc.default_catalog()}
+        self.nodes.append(node)
+        self._accepts.append(frozenset(function_codes[name] for name in node.accepts()))
+
+    # -- scheduling --------------------------------------------------------------------------
+
+    def _push(self, when: float, kind: int, index: int, payload=None) -> None:
+        heapq.heappush(self._events, (when, kind, index, next(self._sequence), payload))
+
+    def _collect(self, index: int) -> None:
+        """Take a node's outbox onto its impaired link and the bus."""
+        node = self.nodes[index]
+        for frame in node.take_outbox():
+            link = self._impair.get((node.node_id, frame.arbitration_id >> dbc.FUNCTION_SHIFT))
+            link = link or self._impair.get((node.node_id, None))
+            if link is None:
+                self._offer(frame, index)
+            else:
+                for when, impaired in link.apply(frame, self.clock.now):
+                    if when <= self.clock.now:
+                        self._offer(impaired, index)
+                    else:
+                        self._push(when, _FRAME_DONE, -1, ("enter", impaired, index))
+
+    def _offer(self, frame: can.Message, sender: int) -> None:
+        heapq.heappush(self._waiting, (frame.arbitration_id, next(self._sequence), frame, sender))
+        self.bus.queued_max = max(self.bus.queued_max, len(self._waiting))
+        if self._wire_idle:
+            # arbitrate once everything due at this instant has queued its frames
+            self._wire_idle = False
+            self._push(self.clock.now, _ARBITRATE, -1)
+
+    def _start_transmission(self) -> None:
+        """The waiting frame with the lowest identifier takes the wire."""
+        if not self._waiting:
+            self._wire_idle = True
+            return
+        _, _, frame, sender = heapq.heappop(self._waiting)
+        duration = wire_time(frame, self.bitrate)
+        self.bus.busy_time += duration
+        self._push(self.clock.now + duration, _FRAME_DONE, -1, ("sent", frame, sender))
+
+    def _frame_sent(self, frame: can.Message, sender: int) -> None:
+        now = self.clock.now
+        on_wire = can.Message(timestamp=now, arbitration_id=frame.arbitration_id,
+                              data=frame.data, is_extended_id=frame.is_extended_id,
+                              channel=LOG_CHANNEL)
+        self.bus.frames += 1
+        name = self._names.get(frame.arbitration_id >> dbc.FUNCTION_SHIFT, "unknown")
+        self.bus.by_message[name] = self.bus.by_message.get(name, 0) + 1
+        if self._writer is not None:
+            self._writer.on_message_received(on_wire)
+        code = frame.arbitration_id >> dbc.FUNCTION_SHIFT
+        for index, node in enumerate(self.nodes):
+            if index != sender and code in self._accepts[index]:
+                node.handle(on_wire)
+                self._collect(index)
+        self._push(now, _ARBITRATE, -1)  # the next frame: once this instant has queued its own
+
+    # -- running -----------------------------------------------------------------------------
+
+    def run(self, duration: float | None = None) -> RunResult:
+        """Run to ``duration`` simulated seconds (default: the scenario's)."""
+        until = self.loaded.scenario.duration if duration is None else duration
+        wall_start = time.perf_counter()
+        for index, node in enumerate(self.nodes):
+            node.start()
+            self._push(node.next_due(), _TASK, index)
+        next_report, report_every = wall_start + 0.5, 0.5
+        try:
+            while self._events and self._events[0][0] <= until:
+                when, kind, index, _, payload = heapq.heappop(self._events)
+                self.clock.now = when
+                if kind == _TASK:
+                    node = self.nodes[index]
+                    node.run_due()
+                    self._collect(index)
+                    self._push(node.next_due(), _TASK, index)
+                elif kind == _ARBITRATE:
+                    self._start_transmission()
+                elif payload[0] == "sent":
+                    self._frame_sent(payload[1], payload[2])
+                else:  # a delayed frame leaves its impaired link
+                    self._offer(payload[1], payload[2])
+                if self.progress and time.perf_counter() >= next_report:
+                    next_report += report_every
+                    self._report(when, until, wall_start)
+            self.clock.now = until
+        finally:
+            if self.progress:
+                self._report(self.clock.now, until, wall_start, final=True)
+            if self._writer is not None:
+                self._writer.stop()
+        result = RunResult(self.loaded, {node.name: node for node in self.nodes}, until,
+                           self.bus, self.links, self.log_path, time.perf_counter() - wall_start)
+        if self.out_dir is not None:
+            (self.out_dir / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
+        return result
+
+    def _report(self, now: float, until: float, wall_start: float, final: bool = False) -> None:
+        wall = time.perf_counter() - wall_start
+        speed = now / wall if wall > 0 else 0.0
+        start, end = ("\r", "\n" if final else "") if sys.stderr.isatty() else ("", "\n")
+        sys.stderr.write(f"{start}{self.loaded.name}: {now:7.2f} / {until:.2f} s simulated "
+                         f"({speed:5.1f}× real time, {self.bus.frames} frames){end}")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        for node in self.nodes:
+            node.close()
+
+
+def run_scenario(loaded: LoadedScenario, out_dir: str | Path | None = None, **options) -> RunResult:
+    """Build, run and close a lockstep run (the nodes stay readable in the result)."""
+    run = LockstepRun(loaded, out_dir, **options)
+    try:
+        return run.run()
+    finally:
+        run.close()

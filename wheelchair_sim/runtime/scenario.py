@@ -1,0 +1,149 @@
+"""Scenario files: which nodes run, with what parameters, in which world, for how long.
+
+A scenario (YAML, under ``configs/scenarios/``) reads::
+
+    description: the chair drives a scripted joystick run down the hallway
+    seed: 1
+    duration: 12.0            # s of simulated time
+    world: worlds/demo.yaml   # under configs/, beside this file, or inline
+    bitrate: 500000           # bit/s of the simulated bus (wire time of each frame)
+    nodes:
+      - {name: plant, type: plant, node_id: 10}
+      - {name: drive, type: manual_drive, node_id: 1}
+      - name: joystick
+        type: scripted_joystick
+        node_id: 20
+        params: {script: [{t: 0.5, forward: 0}, {t: 1.0, forward: 600}]}
+    impairments:
+      - {sender: joystick, message: JOYSTICK, loss: 0.05, latency: 0.02, jitter: 0.005}
+
+Node types are chosen by name (``wheelchair_sim.nodes.registry``); each type's ``params`` are
+checked against that type's own ``Config`` when the scenario loads, so a bad value anywhere
+is reported, with the file and the field path, before anything runs.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+import pydantic
+
+from .. import config
+from ..config import ConfigError, Strict
+from ..nodes import registry
+from ..protocol import messages
+from ..protocol.settings import ProtocolSettings
+from ..resources import config_path
+from ..world import World, load_world
+from .impairments import Impairment
+
+SCENARIO_FOLDER = "scenarios"
+
+
+class NodeEntry(Strict):
+    name: str = pydantic.Field(pattern=r"^[a-z][a-z0-9_]*$")
+    type: str
+    node_id: pydantic.conint(ge=1, le=127)
+    params: dict[str, Any] = pydantic.Field(default_factory=dict)
+
+
+class LogSettings(Strict):
+    format: Literal["log", "asc", "blf"] = "log"
+
+
+class Scenario(Strict):
+    description: str = ""
+    seed: int = 0
+    duration: pydantic.PositiveFloat
+    world: str | World = World()
+    bitrate: pydantic.conint(ge=10_000, le=1_000_000) = 500_000
+    protocol: str | ProtocolSettings | None = None
+    nodes: tuple[NodeEntry, ...] = pydantic.Field(min_length=1)
+    impairments: tuple[Impairment, ...] = ()
+    log: LogSettings = LogSettings()
+
+    @pydantic.model_validator(mode="after")
+    def _consistent(self) -> "Scenario":
+        names = [node.name for node in self.nodes]
+        ids = [node.node_id for node in self.nodes]
+        for label, values in (("name", names), ("node_id", ids)):
+            twice = sorted({v for v in values if values.count(v) > 1})
+            if twice:
+                raise ValueError(f"node {label} used twice: {', '.join(map(str, twice))}")
+        for impairment in self.impairments:
+            if impairment.sender not in names:
+                raise ValueError(f"impairment sender {impairment.sender!r} is not a node "
+                                 f"(nodes: {', '.join(names)})")
+            if impairment.message is not None and impairment.message not in messages.BY_NAME:
+                raise ValueError(f"impairment message {impairment.message!r} is unknown")
+        return self
+
+    def node(self, name: str) -> NodeEntry:
+        for entry in self.nodes:
+            if entry.name == name:
+                return entry
+        raise KeyError(name)
+
+
+class LoadedScenario:
+    """A scenario with its world and protocol settings loaded and every node's params checked."""
+
+    def __init__(self, scenario: Scenario, source: str, folder: Path | None = None) -> None:
+        self.scenario = scenario
+        self.source = source
+        self.folder = folder
+        self.world = (scenario.world if isinstance(scenario.world, World)
+                      else load_world(_find(scenario.world, folder)))
+        if isinstance(scenario.protocol, ProtocolSettings):
+            self.protocol = scenario.protocol
+        else:
+            from ..protocol import settings
+            self.protocol = settings.load(_find(scenario.protocol, folder) if scenario.protocol else None)
+        self.params = {}
+        for index, entry in enumerate(scenario.nodes):
+            registry.node_class(entry.type)  # an unknown type is an error before params are
+            try:
+                self.params[entry.name] = registry.validate_params(entry.type, entry.params, source)
+            except ConfigError as error:
+                raise ConfigError(str(error).replace(f"{source}: ", f"{source}: nodes.{index}.params.")) from None
+
+    @property
+    def name(self) -> str:
+        return Path(self.source).stem
+
+
+def _find(reference: str, folder: Path | None) -> Path:
+    """A file named in a scenario: as given, beside the scenario, or under configs/."""
+    candidates = [Path(reference)]
+    if folder is not None:
+        candidates.append(folder / reference)
+    candidates.append(config_path(reference))
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate
+    raise ConfigError(f"{reference}: file not found (looked in {', '.join(map(str, candidates))})")
+
+
+def scenario_path(name_or_path: str | Path) -> Path:
+    """A shipped scenario by name (``joystick_drive``) or any scenario file by path."""
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return path
+    shipped = config_path(SCENARIO_FOLDER) / f"{name_or_path}.yaml"
+    if not shipped.is_file():
+        names = sorted(p.stem for p in config_path(SCENARIO_FOLDER).glob("*.yaml"))
+        raise ConfigError(f"no scenario {str(name_or_path)!r}; shipped: {', '.join(names)}")
+    return shipped
+
+
+def load_scenario(name_or_path: str | Path, **overrides: Any) -> LoadedScenario:
+    """A scenario from a file (or a shipped one by name), with top-level ``overrides``."""
+    path = scenario_path(name_or_path)
+    scenario = config.load(Scenario, path)
+    if overrides:
+        scenario = config.validate(Scenario, {**scenario.model_dump(), **overrides}, str(path))
+    return LoadedScenario(scenario, str(path), path.parent)
+
+
+def scenario_from_data(data: dict[str, Any], source: str = "<scenario>") -> LoadedScenario:
+    return LoadedScenario(config.validate(Scenario, data, source), source)
