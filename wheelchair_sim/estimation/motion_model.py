@@ -34,8 +34,9 @@ Process noise ``Q = G Σ_u Gᵀ + Q_lateral + Q_heading`` (:func:`odometry_noise
 - each wheel's travel error has variance ``σ_w² |d|`` (``σ_w`` in m/√m: a random walk in
   distance, so the figure does not depend on the sample rate);
 - the wheels' turn ``Δψ`` also carries their tick quantisation (``tick²/3 / b²``: two floors of
-  one tick each) and a *slip allowance* ``(σ_slip Δt)²`` (``σ_slip`` in rad/s): the wheels' yaw
-  rate is only a weak hint, and the gyro's (far smaller) noise decides the heading;
+  one tick each) and a turn-rate error ``(σ_turn Δt)²`` (``σ_turn`` in rad/s: caster scrub, tyre
+  deflection, small slips), some fifty times the gyro's noise, so that the gyro, not the
+  wheels, decides the heading;
 - a lateral (side-slip, caster scrub) displacement of variance ``σ_lat² (|d_L| + |d_R|)/2``
   across the chair, at the midpoint heading;
 - the mean speed ``v`` its tick quantisation ``tick²/12 / Δt²``, which does not accumulate
@@ -113,12 +114,12 @@ def _lateral(state: np.ndarray, turn: float, variance: float) -> np.ndarray:
 
 
 def odometry_noise(state: np.ndarray, d_left: float, d_right: float, dt: float, *, track: float,
-                   tick: float, wheel_sigma: float, lateral_sigma: float, slip_yaw_rate: float,
+                   tick: float, wheel_sigma: float, lateral_sigma: float, turn_rate_sigma: float,
                    heading_walk: float, G: np.ndarray) -> np.ndarray:
     """Process noise ``Q`` (5×5) of one encoder prediction (units and terms as above).
 
     ``d_left``, ``d_right`` wheel travels (m); ``tick`` one encoder count's travel (m);
-    ``wheel_sigma``, ``lateral_sigma`` m/√m; ``slip_yaw_rate`` rad/s; ``heading_walk`` rad/√s;
+    ``wheel_sigma``, ``lateral_sigma`` m/√m; ``turn_rate_sigma`` rad/s; ``heading_walk`` rad/√s;
     ``G`` from :func:`jacobians`.
     """
     var_left = wheel_sigma ** 2 * abs(d_left)
@@ -126,7 +127,7 @@ def odometry_noise(state: np.ndarray, d_left: float, d_right: float, dt: float, 
     # u = J [d_L, d_R] with J = [[1/2, 1/2], [-1/b, 1/b]]
     var_d = 0.25 * (var_left + var_right)
     cov_d_psi = 0.5 * (var_right - var_left) / track
-    var_psi = ((var_left + var_right) + tick ** 2 / 3.0) / track ** 2 + (slip_yaw_rate * dt) ** 2
+    var_psi = ((var_left + var_right) + tick ** 2 / 3.0) / track ** 2 + (turn_rate_sigma * dt) ** 2
     sigma_u = np.array([[var_d, cov_d_psi], [cov_d_psi, var_psi]])
     Q = G @ sigma_u @ G.T
     Q += _lateral(state, (d_right - d_left) / track,

@@ -20,10 +20,13 @@ One cycle, as the estimator node runs it on each odometry period (WHEEL_ODOM bef
 The measurement updates are filterpy's ``ExtendedKalmanFilter.update`` (Joseph form
 ``P = (I − KH) P (I − KH)ᵀ + K R Kᵀ``) with a wrapped heading residual. Around them:
 
-- **Gating**: an update whose innovation ``y`` has ``yᵀ S⁻¹ y`` (``S = H P Hᵀ + R``) above the
-  chi-square quantile ``gate.probability`` for its dimension is not applied, and counted. After
-  ``gate.relocalise_after`` fixes gated in a row the filter trusts the fix over itself (a
-  slipped or kidnapped chair): the pose is reset to the fix with the fix's covariance.
+- **Gating**: a fix whose innovation ``y`` has ``yᵀ S⁻¹ y`` (``S = H P Hᵀ + R``) above the
+  chi-square quantile ``gate.probability`` (3 degrees of freedom) is not applied, and counted.
+  After ``gate.relocalise_after`` fixes gated in a row the filter trusts the fix over itself (a
+  slipped or kidnapped chair): the pose is reset to the fix with the fix's covariance. A gyro
+  sample is gated (1 degree of freedom) against the yaw rate the chair can have reached from
+  the last estimate, ``S = P_ωω + (yaw_acceleration Δt)² + σ_gyro²``, not against the wheels:
+  a wheel that slips is not a gyro that fails.
 - **Wheel slip**: a gyro rate that disagrees with the wheels' turn beyond their quantisation
   and travel noise (same gate) means a wheel slips; the gyro is applied as usual, and the
   distance is made as uncertain as the slip can have made it: a slipping wheel's excess speed
@@ -53,6 +56,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pydantic
 from filterpy.kalman import ExtendedKalmanFilter
+from scipy.linalg import lapack
 from scipy.stats import chi2
 
 from ..config import Strict
@@ -97,9 +101,10 @@ class OdometryNoise(Strict):
     """
 
     wheel_travel: Positive = pydantic.Field(0.003, description="m/√m, each wheel's travel error")
-    lateral: NonNegative = pydantic.Field(0.0015, description="m/√m of wheel travel, side slip")
-    slip_yaw_rate: Positive = pydantic.Field(
-        1.0, description="rad/s, how far the wheels' turn rate may be off the chair's")
+    lateral: NonNegative = pydantic.Field(0.003, description="m/√m of wheel travel, side slip")
+    turn_rate: Positive = pydantic.Field(
+        0.05, description="rad/s, how far the wheels' mean turn rate over a period may be off "
+                          "the chair's (scrub, tyre deflection); keep it well above the gyro's")
     coast_acceleration: Positive = pydantic.Field(
         3.0, description="m/s², speed change allowed while odometry is stale")
     coast_angular_acceleration: Positive = pydantic.Field(
@@ -114,6 +119,8 @@ class GyroNoise(Strict):
     heading_random_walk: NonNegative = pydantic.Field(
         2e-4, description="rad/√s, the unmodelled bias (≈3 °/h) wandering into the heading")
     range: Positive = pydantic.Field(6.5, description="rad/s; larger readings are rejected")
+    yaw_acceleration: Positive = pydantic.Field(
+        12.0, description="rad/s², the fastest the chair's yaw rate changes: the gyro's gate")
 
 
 class Gate(Strict):
@@ -294,6 +301,7 @@ class PoseFilter:
         self._coasted_since_odometry = False
         self._fixes_gated_in_row = 0
         self._wheel_turn: tuple[float, float, np.ndarray, float] | None = None
+        self._omega_before: tuple[float, float, float] | None = None
         self._slip_distance = 0.0
         self._last_slip = -math.inf
         g = config.geometry
@@ -356,6 +364,7 @@ class PoseFilter:
         if dt <= 0:
             return log.add(Outcome.LATE)
         g = self.config.geometry
+        self._omega_before = (self.ekf.x[OMEGA], self.ekf.P[OMEGA, OMEGA], dt)
         delta = [self._tick_delta(new, old) for new, old in zip(ticks, self._ticks)]
         limit = (g.max_wheel_speed * _RESTART_SPEED_MARGIN * dt * g.ticks_per_rev / (2 * math.pi)
                  + _RESTART_SLACK_TICKS)
@@ -370,7 +379,7 @@ class PoseFilter:
         n = self.config.odometry
         Q = model.odometry_noise(state, d_left, d_right, dt, track=g.track, tick=g.tick,
                                  wheel_sigma=n.wheel_travel, lateral_sigma=n.lateral,
-                                 slip_yaw_rate=n.slip_yaw_rate,
+                                 turn_rate_sigma=n.turn_rate,
                                  heading_walk=self.config.gyro.heading_random_walk, G=G)
         if not self._predict((distance, turn, dt), F, Q, time):
             return log.add(Outcome.NUMERICAL)
@@ -399,6 +408,7 @@ class PoseFilter:
 
     def _coast(self, time: float) -> None:
         dt = time - self.time
+        self._omega_before = (self.ekf.x[OMEGA], self.ekf.P[OMEGA, OMEGA], dt)
         state = self.ekf.x
         distance, turn = model.coast_increment(state, dt)
         F, G = model.jacobians(state, distance, turn, dt)
@@ -439,11 +449,18 @@ class PoseFilter:
             return log.add(Outcome.OUT_OF_RANGE)
         if not self._current(time):
             return log.add(Outcome.LATE)
-        R = np.array([[self.config.gyro.sigma ** 2]])
+        gyro = self.config.gyro
+        if self._omega_before is not None:
+            omega, variance, dt = self._omega_before
+            reach = variance + (gyro.yaw_acceleration * dt) ** 2 + gyro.sigma ** 2
+            if not (yaw_rate - omega) ** 2 <= self._gate[1] * reach:
+                return log.add(Outcome.GATED)
+        R = np.array([[gyro.sigma ** 2]])
         z = np.array([float(yaw_rate)])
-        outcome = self._update(z, _gyro_jacobian, _gyro_h, R, np.subtract, dof=1)
+        outcome = self._update(z, _gyro_jacobian, _gyro_h, R, np.subtract, dof=None)
         if outcome is Outcome.ACCEPTED:
             log.last_time = time
+            self._omega_before = None
             self._allow_for_slip(time, float(yaw_rate))
         return log.add(outcome)
 
@@ -475,17 +492,19 @@ class PoseFilter:
             self._coast(time)
         return self.time - time <= self.config.timeouts.late
 
-    def _update(self, z, HJacobian, Hx, R, residual, dof) -> Outcome:
+    def _update(self, z, HJacobian, Hx, R, residual, dof: int | None) -> Outcome:
+        """filterpy's update, gated at ``dof`` degrees of freedom (None: already gated)."""
         ekf = self.ekf
-        H = HJacobian(ekf.x)
-        y = residual(z, Hx(ekf.x))
-        S = H @ ekf.P @ H.T + R
-        try:
-            distance = float(y @ np.linalg.solve(S, y))
-        except np.linalg.LinAlgError:
-            return Outcome.NUMERICAL
-        if not distance <= self._gate[dof]:
-            return Outcome.GATED
+        if dof is not None:
+            H = HJacobian(ekf.x)
+            y = residual(z, Hx(ekf.x))
+            S = H @ ekf.P @ H.T + R
+            try:
+                distance = float(y @ np.linalg.solve(S, y))
+            except np.linalg.LinAlgError:
+                return Outcome.NUMERICAL
+            if not distance <= self._gate[dof]:
+                return Outcome.GATED
         saved = ekf.x.copy(), ekf.P.copy()
         ekf.update(z, HJacobian, Hx, R=R, residual=residual)
         ekf.x[THETA] = wrap_angle(ekf.x[THETA])
@@ -525,13 +544,11 @@ class PoseFilter:
     def _healthy(self, saved: tuple[np.ndarray, np.ndarray]) -> bool:
         """Symmetrise P; keep the step if x is finite and P positive definite, else undo it."""
         ekf = self.ekf
-        ekf.P = 0.5 * (ekf.P + ekf.P.T)
-        try:
-            if np.all(np.isfinite(ekf.x)) and np.all(np.isfinite(ekf.P)):
-                np.linalg.cholesky(ekf.P)
-                return True
-        except np.linalg.LinAlgError:
-            pass
+        P = ekf.P = 0.5 * (ekf.P + ekf.P.T)
+        # A sum is finite only if every term is; Cholesky (LAPACK potrf) succeeds only if P is
+        # positive definite.
+        if math.isfinite(ekf.x.sum() + P.sum()) and lapack.dpotrf(P)[1] == 0:
+            return True
         ekf.x, ekf.P = saved
         self.numerical_faults += 1
         return False
