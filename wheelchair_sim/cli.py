@@ -14,6 +14,7 @@ the field, with exit status 2; nothing runs.
 from __future__ import annotations
 
 import argparse
+import logging
 import math
 import sys
 from pathlib import Path
@@ -140,6 +141,47 @@ def _replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _node(args: argparse.Namespace) -> int:
+    import time
+
+    from .nodes.base import RunContext
+    from .protocol import secoc
+    from .runtime.realtime import BusFailure, WallClock, serve
+    from .runtime.scenario import load_scenario
+    from .nodes import registry
+
+    logging.basicConfig(level=logging.INFO, stream=sys.stderr,
+                        format=f"%(asctime)s {args.name}: %(message)s")
+    loaded = load_scenario(args.scenario, **({"seed": args.seed} if args.seed is not None else {}))
+    try:
+        entry = loaded.scenario.node(args.name)
+    except KeyError:
+        raise ConfigError(f"{loaded.source}: no node {args.name!r} (nodes: "
+                          f"{', '.join(e.name for e in loaded.scenario.nodes)})") from None
+    key = secoc.load_key()
+    context = RunContext(WallClock(), seed=loaded.scenario.seed, world=loaded.world,
+                         settings=loaded.protocol, key=key,
+                         # with a key, a restarted node must never reuse a freshness value
+                         freshness_start=secoc.freshness_start_from_wall_clock(time.time()) if key else 0)
+    node = registry.node_class(entry.type)(entry.name, entry.node_id, context, loaded.params[entry.name])
+    try:
+        serve(node, args.bus, args.duration)
+    except BusFailure as failure:
+        print(f"wheelchair-sim: error: {failure}", file=sys.stderr)
+        return 3
+    return 0
+
+
+def _launch(args: argparse.Namespace) -> int:
+    from .runtime.launch import launch
+    from .runtime.scenario import load_scenario
+
+    loaded = load_scenario(args.scenario)
+    return launch(loaded, args.bus, without=tuple(args.without), duration=args.duration,
+                  max_restarts=0 if args.restart == "never" else args.max_restarts,
+                  keep_going=args.keep_going)
+
+
 def _render(args: argparse.Namespace) -> int:
     from .render import render_png
 
@@ -191,6 +233,28 @@ def parser() -> argparse.ArgumentParser:
     replay.add_argument("--out", help="output folder (default: replay/ beside the log)")
     replay.add_argument("--quiet", action="store_true")
     replay.set_defaults(run=_replay)
+
+    node = commands.add_parser("node", help="run one node of a scenario on a real bus, wall clock")
+    node.add_argument("name", help="the node's name in the scenario")
+    node.add_argument("--scenario", required=True, help="scenario file or shipped name")
+    node.add_argument("--bus", help="bus profile name or file (default: python-can's "
+                      "configuration, else virtual); CAN_INTERFACE/CAN_CHANNEL/CAN_BITRATE win")
+    node.add_argument("--duration", type=float, help="stop after this many seconds")
+    node.add_argument("--seed", type=int, help="override the scenario's seed")
+    node.set_defaults(run=_node)
+
+    launch = commands.add_parser("launch", help="run every node of a scenario as a process")
+    launch.add_argument("scenario", help="scenario file or shipped name")
+    launch.add_argument("--bus", default="udp_multicast",
+                        help="bus profile for every node (default: udp_multicast)")
+    launch.add_argument("--without", action="append", default=[], metavar="NODE",
+                        help="leave this node out (e.g. joystick, for a real one); repeatable")
+    launch.add_argument("--duration", type=float, help="each node stops after this many seconds")
+    launch.add_argument("--restart", choices=["on-failure", "never"], default="on-failure")
+    launch.add_argument("--max-restarts", type=int, default=3)
+    launch.add_argument("--keep-going", action="store_true",
+                        help="a node that fails for good stays down; the others run on")
+    launch.set_defaults(run=_launch)
 
     render = commands.add_parser("render", help="picture a world and the chair, headless")
     render.add_argument("world", nargs="?", help=f"world file (default: configs/{DEFAULT_WORLD})")

@@ -6,11 +6,11 @@ duration: 10.0
 world: worlds/demo.yaml
 bitrate: 500000
 nodes:
-  - {name: plant, type: plant, node_id: 10}
+  - {name: plant, type: plant, node_id: 3}
   - {name: drive, type: manual_drive, node_id: 1}
   - name: joystick
     type: scripted_joystick
-    node_id: 20
+    node_id: 2
     params:
       script:
         - {t: 0.0, forward: 0, turn: 0}      # neutral at power-on, as a chair requires

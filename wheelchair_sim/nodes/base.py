@@ -89,6 +89,7 @@ class NodeStats:
     """Counts a node keeps besides its links' own."""
 
     sent: int = 0
+    echoes: int = 0  # frames bearing this node's own id (a bus that loops frames back)
     encode_errors: int = 0
     handler_errors: int = 0
     task_errors: int = 0
@@ -173,8 +174,14 @@ class Node:
         """Called once before the first task runs; the node is then operational."""
         self.heartbeat.state = NodeState.OPERATIONAL
 
-    def handle(self, frame: can.Message) -> Received | Rejected:
-        """Take one frame off the bus: decode, check, count, dispatch. Never raises."""
+    def handle(self, frame: can.Message) -> Received | Rejected | None:
+        """Take one frame off the bus: decode, check, count, dispatch. Never raises.
+
+        A frame with this node's own id is its own, looped back by the bus (udp_multicast
+        does that): it is counted in ``stats.echoes`` and not decoded (None)."""
+        if frame.arbitration_id & dbc.NODE_MASK == self.node_id and not frame.is_extended_id:
+            self.stats.echoes += 1
+            return None
         result = self.receiver.receive(frame)
         if isinstance(result, Rejected):
             return result
@@ -245,8 +252,8 @@ class Node:
     def _check_peers(self) -> None:
         for node_id, state in self.peers.states().items():
             if self._peer_states.get(node_id) != state:
-                if node_id in self._peer_states or state is not PeerState.ALIVE:
-                    self.note(f"peer {node_id} {state.value}")
+                peer = self.peers.peers[node_id]
+                self.note(f"peer {node_id} ({peer.node_type.name.lower()}) {state.value}")
                 self._peer_states[node_id] = state
                 self.on_peer_change(node_id, state)
 

@@ -93,7 +93,7 @@ def garbage_frames(node: Node, count: int = 300, seed: int = 0) -> list[can.Mess
     ]
     for _ in range(count):
         spec = rng.choice(own)
-        sender = rng.randrange(1, 128)
+        sender = rng.choice([i for i in range(1, 128) if i != node.node_id])
         length = rng.choice([spec.length, spec.length, rng.randrange(0, 9)])
         frames.append(can.Message(arbitration_id=dbc.frame_id(spec.function_code, sender),
                                   data=bytes(rng.randrange(256) for _ in range(length)),

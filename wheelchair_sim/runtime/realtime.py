@@ -1,0 +1,218 @@
+"""The real-time runner: one node, its own process, a real bus, the wall clock.
+
+``wheelchair-sim node NAME --scenario SCENARIO --bus PROFILE`` builds the scenario's node
+``NAME`` exactly as the lockstep runner would, but on a :class:`WallClock`, and connects it
+to a python-can bus (``vcan0``, ``can0``, a PCAN adapter, ``udp_multicast``: see
+``wheelchair_sim.protocol.bus``). The node's acceptance filter becomes the bus's filters, so
+on SocketCAN the kernel drops what the node does not want.
+
+Reception is python-can's ``Notifier`` thread feeding a queue. That thread ends, or spins, on
+a bus exception, so it is supervised: every reception error is counted; after
+``max_bus_errors`` within a second the bus is closed and opened again, up to
+``max_reopens`` times, and then the runner fails loudly with :class:`BusFailure` (exit status
+3 of the command). A frame that cannot be sent (``ENOBUFS`` on a full SocketCAN queue, a bus
+error) is counted and dropped; the node goes on.
+
+The runner stops cleanly on SIGINT or SIGTERM, or after ``duration`` seconds, and then prints
+one line of JSON: the node's counters and link statistics (and, for the plant, where the
+chair ended).
+"""
+from __future__ import annotations
+
+import json
+import logging
+import queue
+import signal
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import can
+
+from ..nodes.base import Node
+from ..protocol import dbc
+from ..protocol.bus import BusError, open_bus
+
+log = logging.getLogger(__name__)
+
+
+class WallClock:
+    """Seconds since the clock was made, from the monotonic wall clock."""
+
+    def __init__(self) -> None:
+        self._start = time.monotonic()
+
+    def __call__(self) -> float:
+        return time.monotonic() - self._start
+
+
+class BusFailure(RuntimeError):
+    """The bus kept failing after every reopen; the message says which and why."""
+
+
+@dataclass
+class ReceptionStats:
+    frames: int = 0
+    errors: int = 0
+    reopens: int = 0
+    send_errors: int = 0
+    last_error: str = ""
+    error_times: list[float] = field(default_factory=list)
+
+
+class _Inbox(can.Listener):
+    """Notifier → queue; reception errors counted, never raised in the Notifier's thread."""
+
+    def __init__(self, stats: ReceptionStats) -> None:
+        self.frames: queue.SimpleQueue[can.Message] = queue.SimpleQueue()
+        self.stats = stats
+        self._lock = threading.Lock()
+
+    def on_message_received(self, msg: can.Message) -> None:
+        self.frames.put(msg)
+
+    def on_error(self, exc: Exception) -> None:
+        with self._lock:
+            self.stats.errors += 1
+            self.stats.last_error = f"{type(exc).__name__}: {exc}"
+            self.stats.error_times.append(time.monotonic())
+        time.sleep(0.01)  # a dead bus raises at once on every recv: do not spin a core
+
+
+def can_filters(node: Node) -> list[dict]:
+    """python-can filters that pass exactly the messages the node accepts, from any sender."""
+    catalog = dbc.default_catalog()
+    return [{"can_id": catalog.by_name[name].function_code << dbc.FUNCTION_SHIFT,
+             "can_mask": dbc.FUNCTION_MASK, "extended": False}
+            for name in sorted(node.accepts()) if name in catalog.by_name]
+
+
+class RealTimeRunner:
+    """Runs one node on a bus until stopped; :meth:`run` returns the exit summary."""
+
+    def __init__(self, node: Node, open_bus_: Callable[[], can.BusABC], *,
+                 duration: float | None = None, max_bus_errors: int = 50,
+                 max_reopens: int = 3) -> None:
+        self.node = node
+        self._open_bus = open_bus_
+        self.duration = duration
+        self.max_bus_errors = max_bus_errors
+        self.max_reopens = max_reopens
+        self.stats = ReceptionStats()
+        self._stop = threading.Event()
+        self.bus: can.BusABC | None = None
+        self._notifier: can.Notifier | None = None
+        self._inbox = _Inbox(self.stats)
+
+    def stop(self, *_signal) -> None:
+        """Ask the runner to finish (safe from a signal handler)."""
+        self._stop.set()
+
+    def _connect(self) -> None:
+        self.bus = self._open_bus()
+        self.bus.set_filters(can_filters(self.node))
+        self._notifier = can.Notifier(self.bus, [self._inbox], timeout=0.1)
+
+    def _disconnect(self) -> None:
+        if self._notifier is not None:
+            self._notifier.stop(timeout=1.0)
+            self._notifier = None
+        if self.bus is not None:
+            try:
+                self.bus.shutdown()
+            except Exception as error:  # shutting down a broken bus may fail too
+                log.debug("bus shutdown: %r", error)
+            self.bus = None
+
+    def _supervise(self) -> None:
+        """Reopen the bus when reception keeps failing; give up loudly after max_reopens."""
+        now = time.monotonic()
+        recent = [t for t in self.stats.error_times if now - t < 1.0]
+        self.stats.error_times = recent
+        alive = self._notifier is not None and all(
+            reader.is_alive() for reader in self._notifier._readers if isinstance(reader, threading.Thread))
+        if len(recent) < self.max_bus_errors and alive:
+            return
+        if self.stats.reopens >= self.max_reopens:
+            raise BusFailure(f"{self.node.name}: the bus keeps failing ({self.stats.errors} reception "
+                             f"errors, last: {self.stats.last_error}); gave up after "
+                             f"{self.stats.reopens} reopens")
+        self.stats.reopens += 1
+        log.warning("%s: reception failing (%s); reopening the bus (%d of %d)", self.node.name,
+                    self.stats.last_error or "receiver thread ended", self.stats.reopens, self.max_reopens)
+        self._disconnect()
+        self.stats.error_times = []
+        self._connect()
+
+    def _send(self, frames: list[can.Message]) -> None:
+        for frame in frames:
+            try:
+                self.bus.send(frame, timeout=0.01)
+            except (can.CanError, OSError) as error:  # ENOBUFS, a bus-off controller, ...
+                self.stats.send_errors += 1
+                if self.stats.send_errors == 1 or self.stats.send_errors % 1000 == 0:
+                    log.warning("%s: cannot send (%s); %d frames dropped so far", self.node.name,
+                                error, self.stats.send_errors)
+
+    def run(self) -> dict:
+        node, clock = self.node, self.node.clock
+        self._connect()
+        end = None if self.duration is None else clock() + self.duration
+        frames = self._inbox.frames
+        try:
+            node.start()
+            while not self._stop.is_set() and (end is None or clock() < end):
+                wait = max(0.0, min(node.next_due() - clock(), 0.05))
+                try:
+                    frame = frames.get(timeout=wait) if wait > 0 else frames.get_nowait()
+                except queue.Empty:
+                    frame = None
+                while frame is not None:
+                    self.stats.frames += 1
+                    node.handle(frame)
+                    try:
+                        frame = frames.get_nowait()
+                    except queue.Empty:
+                        frame = None
+                node.run_due()
+                self._send(node.take_outbox())
+                self._supervise()
+        finally:
+            self._disconnect()
+            node.close()
+        return self.summary()
+
+    def summary(self) -> dict:
+        node = self.node
+        summary = {
+            "node": node.name, "node_id": node.node_id, "uptime_s": round(node.clock(), 3),
+            "received": self.stats.frames, "sent": node.stats.sent,
+            "reception_errors": self.stats.errors, "bus_reopens": self.stats.reopens,
+            "send_errors": self.stats.send_errors,
+            "rejected": {reason.name: count for reason, count in node.receiver.rejections.items()},
+            "peers": {str(peer): state.value for peer, state in node.peers.states().items()},
+            "links": node.link_summary(),
+            "events": [f"{event.time:.3f} {event.text}" for event in node.stats.events],
+        }
+        truth = getattr(node, "truth", None)
+        if truth:
+            end = truth[-1].truth
+            summary["chair"] = {"x": round(end.x, 3), "y": round(end.y, 3), "theta": round(end.theta, 4)}
+        return summary
+
+
+def serve(node: Node, profile: str | None, duration: float | None = None) -> dict:
+    """Run ``node`` on the bus ``profile`` until SIGINT/SIGTERM or ``duration``; print the summary."""
+    runner = RealTimeRunner(node, lambda: open_bus(profile), duration=duration)
+    previous = {sig: signal.signal(sig, runner.stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        summary = runner.run()
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    print(json.dumps(summary), flush=True)
+    return summary
+
+
+__all__ = ["BusError", "BusFailure", "RealTimeRunner", "WallClock", "can_filters", "serve"]
