@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import enum
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -555,7 +556,6 @@ class PoseFilter:
 
 
 def _finite(*values) -> bool:
-    try:
-        return all(math.isfinite(float(v)) for v in values)
-    except (TypeError, ValueError, OverflowError):
-        return False
+    """Every value a finite real number (not a string, not a bool, not None)."""
+    return all(isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+               for v in values)
