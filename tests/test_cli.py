@@ -62,3 +62,18 @@ def test_render_shows_the_chair_and_the_obstacles():
 def test_render_refuses_a_silly_size():
     with Plant() as plant, pytest.raises(ValueError, match="too small"):
         render(plant, 4, 4)
+
+
+def test_run_and_replay_from_the_command_line(capsys, tmp_path):
+    assert main(["run", "joystick_drive", "--out", str(tmp_path / "run"), "--duration", "3",
+                 "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "no contact" in out and "joystick_drive: 3.0 s simulated" in out
+    assert (tmp_path / "run" / "bus.log").stat().st_size > 10_000
+    assert main(["replay", str(tmp_path / "run" / "bus.log"), "--only", "JOYSTICK", "--quiet"]) == 0
+    assert "replay_joystick: sent" in capsys.readouterr().out
+
+
+def test_run_refuses_an_unknown_scenario_by_name(capsys):
+    assert main(["run", "no_such_scenario"]) == 2
+    assert "no scenario 'no_such_scenario'; shipped: joystick_drive" in capsys.readouterr().err

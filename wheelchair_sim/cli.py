@@ -95,9 +95,11 @@ def _drive(args: argparse.Namespace) -> int:
         return 1 if touched else 0
 
 
-def _print_run(result, out_dir: Path) -> None:
+def _print_run(result, out_dir: Path) -> bool:
+    """Print what a run did; True if the chair touched an obstacle."""
     summary = result.summary()
     bus = summary["bus"]
+    hit = False
     print(f"{result.scenario.name}: {result.duration:.1f} s simulated in {result.wall_time:.1f} s "
           f"({result.duration / max(result.wall_time, 1e-9):.1f}× real time); "
           f"{bus['frames']} frames, bus load {100 * bus['load']:.1f} %")
@@ -109,12 +111,19 @@ def _print_run(result, out_dir: Path) -> None:
         for event in node["events"]:
             print(f"    {event}")
     for name, node in result.nodes.items():
-        truth = getattr(node, "truth", None)
-        if truth:
-            end = truth[-1].truth
-            print(f"  chair: ends at x {end.x:.2f} m, y {end.y:.2f} m, "
-                  f"θ {math.degrees(end.theta):.1f}°")
+        samples = getattr(node, "truth", None)
+        if samples:
+            end = samples[-1].truth
+            path = sum(math.dist((a.truth.x, a.truth.y), (b.truth.x, b.truth.y))
+                       for a, b in zip(samples, samples[1:]))
+            touched = sorted({name for sample in samples for name in sample.touching})
+            print(f"  chair: drove {path:.2f} m, ends at x {end.x:.2f} m, y {end.y:.2f} m, "
+                  f"θ {math.degrees(end.theta):.1f}°; closest approach "
+                  f"{min(s.min_clearance for s in samples):.2f} m; "
+                  + (f"CONTACT with {', '.join(touched)}" if touched else "no contact"))
+            hit = hit or bool(touched)
     print(f"  log: {result.log_path}; summary: {out_dir / 'summary.json'}")
+    return hit
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -128,8 +137,7 @@ def _run(args: argparse.Namespace) -> int:
     loaded = load_scenario(args.scenario or DEFAULT_SCENARIO, **overrides)
     out_dir = Path(args.out) if args.out else Path("out") / loaded.name
     result = run_scenario(loaded, out_dir, progress=not args.quiet)
-    _print_run(result, out_dir)
-    return 0
+    return 1 if _print_run(result, out_dir) else 0
 
 
 def _replay(args: argparse.Namespace) -> int:
@@ -137,8 +145,7 @@ def _replay(args: argparse.Namespace) -> int:
 
     out_dir = Path(args.out) if args.out else Path(args.log).parent / "replay"
     result = replay(args.log, args.only, args.scenario, out_dir, progress=not args.quiet)
-    _print_run(result, out_dir)
-    return 0
+    return 1 if _print_run(result, out_dir) else 0
 
 
 def _node(args: argparse.Namespace) -> int:

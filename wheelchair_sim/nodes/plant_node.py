@@ -40,6 +40,7 @@ class TruthSample:
     truth: GroundTruth
     set_points: tuple[float, float]
     min_clearance: float
+    touching: tuple[str, ...] = ()  # obstacles in contact with the chair
 
 
 class PlantNode(Node):
@@ -97,9 +98,10 @@ class PlantNode(Node):
         self.send(Imu(sample.yaw_rate, sample.accel_forward, sample.accel_lateral))
 
     def _record_truth(self) -> None:
+        touching = tuple(sorted({contact.obstacle for contact in self.plant.contacts()}))
         self.truth.append(TruthSample(self.plant.truth,
                                       tuple(m.set_point for m in self.plant.motors),
-                                      self.plant.min_clearance()))
+                                      self.plant.min_clearance(), touching))
 
     def close(self) -> None:
         self.plant.close()
