@@ -89,3 +89,36 @@ def test_a_node_on_the_virtual_bus_talks_to_another_process_worth_of_node():
     link = drive.receiver.link(2, "JOYSTICK")
     assert link.received > 100 and link.lost == 0
     assert "ready: joystick at neutral" in [event.text for event in drive.stats.events]
+
+
+def test_a_time_scale_runs_the_node_in_its_own_seconds():
+    """At scale 4 a node lives four of its seconds per wall second; its periods hold in its time."""
+    import threading
+
+    channel = "test_realtime_scaled"
+    stick = ScriptedJoystick("joystick", 2, RunContext(WallClock(4.0)),
+                             ScriptedJoystickConfig(script=({"t": 0.0, "forward": 0},)))
+    listener = ManualDrive("drive", 1, RunContext(WallClock(4.0)))
+    runners = [RealTimeRunner(node, lambda: can.Bus(interface="virtual", channel=channel), duration=4.0)
+               for node in (listener, stick)]
+    threads = [threading.Thread(target=runner.run) for runner in runners]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(timeout=30)
+    summary = runners[1].summary()
+    assert summary["uptime_s"] >= 4.0
+    assert 380 <= listener.receiver.link(2, "JOYSTICK").received <= 401  # 100 Hz of node time
+    with pytest.raises(ValueError, match="time scale must be a positive number"):
+        WallClock(0.0)
+
+
+def test_a_node_that_falls_behind_counts_its_missed_deadlines():
+    clock = [0.0]
+    node = ManualDrive("drive", 1, RunContext(lambda: clock[0]))
+    node.start()
+    node.run_due()
+    clock[0] = 1.0  # a stall of one second: the 10 ms wheel command missed about 99 runs
+    node.run_due()
+    assert 95 <= node.stats.missed_deadlines <= 120
+    assert node.stats.max_lateness == pytest.approx(0.99, abs=0.01)

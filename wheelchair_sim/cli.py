@@ -166,7 +166,7 @@ def _node(args: argparse.Namespace) -> int:
         raise ConfigError(f"{loaded.source}: no node {args.name!r} (nodes: "
                           f"{', '.join(e.name for e in loaded.scenario.nodes)})") from None
     key = secoc.load_key()
-    context = RunContext(WallClock(), seed=loaded.scenario.seed, world=loaded.world,
+    context = RunContext(WallClock(args.time_scale), seed=loaded.scenario.seed, world=loaded.world,
                          settings=loaded.protocol, key=key,
                          # with a key, a restarted node must never reuse a freshness value
                          freshness_start=secoc.freshness_start_from_wall_clock(time.time()) if key else 0)
@@ -186,7 +186,7 @@ def _launch(args: argparse.Namespace) -> int:
     loaded = load_scenario(args.scenario)
     return launch(loaded, args.bus, without=tuple(args.without), duration=args.duration,
                   max_restarts=0 if args.restart == "never" else args.max_restarts,
-                  keep_going=args.keep_going)
+                  keep_going=args.keep_going, time_scale=args.time_scale)
 
 
 def _render(args: argparse.Namespace) -> int:
@@ -248,6 +248,8 @@ def parser() -> argparse.ArgumentParser:
                       "configuration, else virtual); CAN_INTERFACE/CAN_CHANNEL/CAN_BITRATE win")
     node.add_argument("--duration", type=float, help="stop after this many seconds")
     node.add_argument("--seed", type=int, help="override the scenario's seed")
+    node.add_argument("--time-scale", type=float, default=1.0,
+                      help="node seconds per wall second, e.g. 0.25 on a slow machine (default 1)")
     node.set_defaults(run=_node)
 
     launch = commands.add_parser("launch", help="run every node of a scenario as a process")
@@ -261,6 +263,8 @@ def parser() -> argparse.ArgumentParser:
     launch.add_argument("--max-restarts", type=int, default=3)
     launch.add_argument("--keep-going", action="store_true",
                         help="a node that fails for good stays down; the others run on")
+    launch.add_argument("--time-scale", type=float, default=1.0,
+                        help="node seconds per wall second for every node (default 1)")
     launch.set_defaults(run=_launch)
 
     render = commands.add_parser("render", help="picture a world and the chair, headless")

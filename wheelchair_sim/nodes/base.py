@@ -93,6 +93,8 @@ class NodeStats:
     encode_errors: int = 0
     handler_errors: int = 0
     task_errors: int = 0
+    missed_deadlines: int = 0  # task runs skipped because the node fell a period behind
+    max_lateness: float = 0.0  # s, the latest a task ran after its due time
     events: list[NodeEvent] = field(default_factory=list)
 
 
@@ -206,10 +208,15 @@ class Node:
         now = self.clock()
         due = self._due
         while due[0][0] <= now + 1e-9:
-            _, order, task = heapq.heappop(due)
+            due_at, order, task = heapq.heappop(due)
+            late = now - due_at
+            if late > self.stats.max_lateness:
+                self.stats.max_lateness = late
             task.runs += 1
             if task.next_due <= now - task.period:  # far behind (a stalled process): skip ahead
-                task.runs = math.floor((now - task.start) / task.period) + 1
+                skip_to = math.floor((now - task.start) / task.period) + 1
+                self.stats.missed_deadlines += skip_to - task.runs
+                task.runs = skip_to
             heapq.heappush(due, (task.next_due, order, task))
             try:
                 task.action()

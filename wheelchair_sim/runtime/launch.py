@@ -51,7 +51,7 @@ class Child:
 class Launcher:
     def __init__(self, loaded: LoadedScenario, bus: str | None, *, without: tuple[str, ...] = (),
                  duration: float | None = None, max_restarts: int = 3, restart_delay: float = 1.0,
-                 keep_going: bool = False, grace: float = 5.0) -> None:
+                 keep_going: bool = False, grace: float = 5.0, time_scale: float = 1.0) -> None:
         names = [entry.name for entry in loaded.scenario.nodes]
         unknown = sorted(set(without) - set(names))
         if unknown:
@@ -71,6 +71,8 @@ class Launcher:
                 command += ["--bus", bus]
             if duration is not None:
                 command += ["--duration", str(duration)]
+            if time_scale != 1.0:
+                command += ["--time-scale", str(time_scale)]
             self.children.append(Child(name, command))
 
     def stop(self, *_signal) -> None:

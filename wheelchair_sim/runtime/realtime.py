@@ -38,13 +38,21 @@ log = logging.getLogger(__name__)
 
 
 class WallClock:
-    """Seconds since the clock was made, from the monotonic wall clock."""
+    """Seconds since the clock was made, from the monotonic wall clock, times ``scale``.
 
-    def __init__(self) -> None:
+    ``scale`` < 1 slows the node's world down, as ArduPilot SITL's speed-up does the other
+    way: at 0.25 a node's 10 ms period takes 40 ms of wall time, so a slow machine (an
+    emulated guest) keeps every deadline. All nodes on one bus must run at one scale.
+    """
+
+    def __init__(self, scale: float = 1.0) -> None:
+        if not (scale > 0 and scale == scale and scale != float("inf")):
+            raise ValueError(f"time scale must be a positive number, not {scale!r}")
+        self.scale = scale
         self._start = time.monotonic()
 
     def __call__(self) -> float:
-        return time.monotonic() - self._start
+        return (time.monotonic() - self._start) * self.scale
 
 
 class BusFailure(RuntimeError):
@@ -160,10 +168,11 @@ class RealTimeRunner:
         self._connect()
         end = None if self.duration is None else clock() + self.duration
         frames = self._inbox.frames
+        scale = getattr(clock, "scale", 1.0)  # node seconds per wall second
         try:
             node.start()
             while not self._stop.is_set() and (end is None or clock() < end):
-                wait = max(0.0, min(node.next_due() - clock(), 0.05))
+                wait = max(0.0, min((node.next_due() - clock()) / scale, 0.05))
                 try:
                     frame = frames.get(timeout=wait) if wait > 0 else frames.get_nowait()
                 except queue.Empty:
@@ -188,6 +197,8 @@ class RealTimeRunner:
         summary = {
             "node": node.name, "node_id": node.node_id, "uptime_s": round(node.clock(), 3),
             "received": self.stats.frames, "sent": node.stats.sent,
+            "missed_deadlines": node.stats.missed_deadlines,
+            "max_lateness_s": round(node.stats.max_lateness, 4),
             "reception_errors": self.stats.errors, "bus_reopens": self.stats.reopens,
             "send_errors": self.stats.send_errors,
             "rejected": {reason.name: count for reason, count in node.receiver.rejections.items()},
@@ -203,7 +214,8 @@ class RealTimeRunner:
 
 
 def serve(node: Node, profile: str | None, duration: float | None = None) -> dict:
-    """Run ``node`` on the bus ``profile`` until SIGINT/SIGTERM or ``duration``; print the summary."""
+    """Run ``node`` on the bus ``profile`` until SIGINT/SIGTERM or ``duration`` (seconds of the
+    node's clock); print the summary as one line of JSON."""
     runner = RealTimeRunner(node, lambda: open_bus(profile), duration=duration)
     previous = {sig: signal.signal(sig, runner.stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
