@@ -494,20 +494,22 @@ class PoseFilter:
         return self.time - time <= self.config.timeouts.late
 
     def _update(self, z, HJacobian, Hx, R, residual, dof: int | None) -> Outcome:
-        """filterpy's update, gated at ``dof`` degrees of freedom (None: already gated)."""
+        """filterpy's update, gated at ``dof`` degrees of freedom (None: gated already).
+
+        filterpy computes the innovation ``y`` and ``S⁻¹`` on its way; the gate reads them
+        and undoes an update that falls outside it (rare, so cheaper than computing twice).
+        """
         ekf = self.ekf
-        if dof is not None:
-            H = HJacobian(ekf.x)
-            y = residual(z, Hx(ekf.x))
-            S = H @ ekf.P @ H.T + R
-            try:
-                distance = float(y @ np.linalg.solve(S, y))
-            except np.linalg.LinAlgError:
-                return Outcome.NUMERICAL
-            if not distance <= self._gate[dof]:
-                return Outcome.GATED
         saved = ekf.x.copy(), ekf.P.copy()
-        ekf.update(z, HJacobian, Hx, R=R, residual=residual)
+        try:
+            ekf.update(z, HJacobian, Hx, R=R, residual=residual)
+        except (np.linalg.LinAlgError, ValueError):  # S singular or not finite
+            ekf.x, ekf.P = saved
+            self.numerical_faults += 1
+            return Outcome.NUMERICAL
+        if dof is not None and not float(ekf.y @ ekf.SI @ ekf.y) <= self._gate[dof]:
+            ekf.x, ekf.P = saved
+            return Outcome.GATED
         ekf.x[THETA] = wrap_angle(ekf.x[THETA])
         return Outcome.ACCEPTED if self._healthy(saved) else Outcome.NUMERICAL
 
@@ -557,5 +559,11 @@ class PoseFilter:
 
 def _finite(*values) -> bool:
     """Every value a finite real number (not a string, not a bool, not None)."""
-    return all(isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
-               for v in values)
+    for v in values:
+        kind = type(v)
+        if kind is not float and kind is not int and (
+                kind is bool or not isinstance(v, numbers.Real)):
+            return False
+        if not math.isfinite(v):
+            return False
+    return True
