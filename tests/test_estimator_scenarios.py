@@ -116,7 +116,8 @@ def test_nan_inputs_are_rejected_and_counted_and_never_reach_the_estimate(two_mi
         k = round(cycle.time * 100)
         ticks = (nan, cycle.ticks[1]) if k % 97 == 5 else cycle.ticks
         pose_filter.predict_odometry(cycle.time, *ticks)
-        pose_filter.update_yaw_rate(cycle.time, inf if k % 89 == 7 else nan if k % 53 == 3 else cycle.yaw_rate)
+        rate = inf if k % 89 == 7 else nan if k % 53 == 3 else cycle.yaw_rate
+        pose_filter.update_yaw_rate(cycle.time, rate)
         fix = source.poll(cycle.truth)
         if fix is not None:
             if k % 7 == 0:

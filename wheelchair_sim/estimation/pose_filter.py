@@ -12,8 +12,10 @@ One cycle, as the estimator node runs it on each odometry period (WHEEL_ODOM bef
    node calls :meth:`PoseFilter.predict`, which coasts on the state's own ``v``, ``ω``.
 2. **Update from the gyro** (:meth:`PoseFilter.update_yaw_rate`): ``z = ω_gyro``,
    ``h(s) = ω``, ``H = [0 0 0 0 1]``, ``R = σ_gyro²``. The wheels' turn enters the prediction with
-   a slip allowance far above the gyro's noise, so the yaw rate, and through the ``θ``–``ω``
-   covariance the heading, come from the gyro, as robot_localization users configure it.
+   a turn-rate noise (``odometry.turn_rate``, 0.05 rad/s) some fifty times the gyro's, so the
+   yaw rate, and through the ``θ``–``ω`` covariance the heading, come from the gyro, as
+   robot_localization users configure it; the wheels' turn only carries the heading through a
+   missing gyro sample.
 3. **Update from a pose fix** when one arrives (:meth:`PoseFilter.update_pose_fix`):
    ``z = [x, y, θ]``, ``H = [I₃ 0]``, ``R = diag(σ_p², σ_p², σ_θ²)`` from the fix itself.
 
@@ -42,10 +44,15 @@ The measurement updates are filterpy's ``ExtendedKalmanFilter.update`` (Joseph f
   step is undone and counted.
 - **Staleness**: :meth:`PoseFilter.stale` says which sensors have not been heard from within
   their timeout; while one is stale the filter simply goes on without its updates.
+- **Time**: every input carries its time stamp (s, the node's injected clock). A gyro sample or
+  fix newer than the filter first coasts the filter to it; one older than the filter by more
+  than ``timeouts.late`` is dropped (``late``). After any coasting the next odometry frame only
+  re-baselines the counts, since its increment would overlap motion already predicted.
 
-Reference: Thrun, Burgard, Fox, *Probabilistic Robotics* (2005), §5.4 odometry motion model and
-§3.3 EKF; Bar-Shalom, Li, Kirubarajan, *Estimation with Applications to Tracking and
-Navigation* (2001), §5.4 (NEES) and §2.5.4 (gating).
+References: Thrun, Burgard, Fox, *Probabilistic Robotics* (2005), §5.4 (the odometry motion
+model) and §3.3 (the EKF); Bar-Shalom, Li, Kirubarajan, *Estimation with Applications to
+Tracking and Navigation* (2001), on filter consistency (NEES) and validation gates. The proof
+against the plant (RMS errors, drift, NEES) is ``tests/test_estimator_scenarios.py``.
 """
 from __future__ import annotations
 
@@ -337,6 +344,7 @@ class PoseFilter:
                          pose_fix=silent(self.pose_fix, t.pose_fix))
 
     def estimate(self, now: float | None = None) -> PoseEstimate:
+        """The estimate at the filter's time, with staleness judged at ``now`` (s)."""
         s = self.ekf.x
         return PoseEstimate(time=self.time, x=float(s[X]), y=float(s[Y]), theta=float(s[THETA]),
                             v=float(s[V]), omega=float(s[OMEGA]), covariance=self.ekf.P.copy(),
