@@ -112,3 +112,15 @@ def test_one_seed_gives_one_sensor_stream(make_plant):
     assert first == second
     assert [imu for imu, _ in first] != [imu for imu, _ in other]
     assert [ticks for _, ticks in first] == [ticks for _, ticks in other]  # physics has no noise
+
+
+def test_encoders_latched_between_physics_steps_read_at_their_own_instant(make_plant):
+    plant = make_plant(encoder={"ticks_per_rev": 100_000})
+    plant.set_wheel_speeds(6.0, 6.0)
+    plant.step(480)  # steady at 6 rad/s
+    now = plant.encoder_ticks()
+    halfway = plant.encoder_ticks(at=plant.time + plant.dt / 2)
+    plant.step()
+    after = plant.encoder_ticks()
+    for a, b, c in zip(now, halfway, after):
+        assert a < b < c and abs((b - a) - (c - a) / 2) <= 2

@@ -328,10 +328,19 @@ class Plant:
         states = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
         return states[0][1], states[1][1]
 
-    def encoder_ticks(self) -> tuple[int, int]:
-        """Left and right encoder counts, quantised to whole ticks."""
+    def encoder_ticks(self, at: float | None = None) -> tuple[int, int]:
+        """Left and right encoder counts, quantised to whole ticks.
+
+        ``at``: the time (s) the encoders are latched, up to one physics step after the last
+        step; the wheel angles are carried forward from that step at the wheels' speeds, so a
+        100 Hz encoder read on a 240 Hz physics clock is a read at its own instant, not at the
+        step before it (which would make its intervals 8.3 and 12.5 ms instead of 10)."""
         ticks = self.config.encoder.ticks_per_rev
-        return tuple(encoder_ticks(angle, ticks) for angle in self.wheel_angles())
+        angles = self.wheel_angles()
+        if at is not None and at > self.time:
+            ahead = min(at - self.time, self.dt)
+            angles = tuple(angle + speed * ahead for angle, speed in zip(angles, self.wheel_speeds()))
+        return tuple(encoder_ticks(angle, ticks) for angle in angles)
 
     def imu_sample(self) -> ImuSample:
         """The IMU reading: the mean over the steps since the last call, with noise and bias."""

@@ -22,7 +22,8 @@ IMU
       (units per √s), both seeded;
     - white noise of spectral density ``*_noise_density`` (units per √Hz); a sample at rate
       ``f`` carries a standard deviation of ``density · √f``;
-    - quantisation to the part's resolution (``*_resolution``, one LSB; 0 = none).
+    - saturation at the part's full scale (``*_range``: a collision's spike reads full scale)
+      and quantisation to its resolution (``*_resolution``, one LSB; 0 = none).
 """
 from __future__ import annotations
 
@@ -42,17 +43,19 @@ class EncoderConfig(Strict):
 
 
 class ImuConfig(Strict):
-    """A consumer MEMS IMU (figures of a typical 16-bit part, gyro ±500 °/s, accel ±4 g)."""
+    """A consumer MEMS IMU (figures of a typical 16-bit part set to gyro ±250 °/s, accel ±2 g)."""
 
     rate_hz: pydantic.PositiveFloat = 100.0
     gyro_noise_density: NonNegative = pydantic.Field(8.7e-5, description="rad/s/√Hz (0.005 °/s/√Hz)")
     gyro_bias: float = pydantic.Field(1.5e-5, description="rad/s (about 3 °/h)")
     gyro_bias_walk: NonNegative = pydantic.Field(0.0, description="rad/s/√s")
-    gyro_resolution: NonNegative = pydantic.Field(2.66e-4, description="rad/s per LSB")
+    gyro_resolution: NonNegative = pydantic.Field(1.33e-4, description="rad/s per LSB")
+    gyro_range: pydantic.PositiveFloat = pydantic.Field(4.36, description="rad/s full scale (250 °/s)")
     accel_noise_density: NonNegative = pydantic.Field(1.5e-3, description="m/s²/√Hz (150 µg/√Hz)")
     accel_bias: float = pydantic.Field(0.02, description="m/s², both axes")
     accel_bias_walk: NonNegative = pydantic.Field(0.0, description="m/s²/√s")
-    accel_resolution: NonNegative = pydantic.Field(1.2e-3, description="m/s² per LSB")
+    accel_resolution: NonNegative = pydantic.Field(6.0e-4, description="m/s² per LSB")
+    accel_range: pydantic.PositiveFloat = pydantic.Field(19.6, description="m/s² full scale (2 g)")
 
     def noiseless(self) -> "ImuConfig":
         """The same part with no noise and no bias (quantisation stays)."""
@@ -76,8 +79,10 @@ def encoder_ticks(wheel_angle: float, ticks_per_rev: int) -> int:
     return math.floor(wheel_angle * ticks_per_rev / (2 * math.pi))
 
 
-def quantise(value: float, resolution: float) -> float:
-    """``value`` rounded to the nearest multiple of ``resolution`` (unchanged when 0)."""
+def quantise(value: float, resolution: float, full_scale: float = math.inf) -> float:
+    """``value`` saturated at ±``full_scale`` and rounded to the nearest multiple of
+    ``resolution`` (unchanged when 0), as a sensor's converter reports it."""
+    value = max(-full_scale, min(full_scale, value))
     return round(value / resolution) * resolution if resolution > 0 else value
 
 
@@ -134,9 +139,10 @@ class Imu:
         self._accel_bias[1] += c.accel_bias_walk * walk * w_lat
         return ImuSample(
             time=time,
-            yaw_rate=quantise(yaw_rate + self._gyro_bias + c.gyro_sigma * n_gyro, c.gyro_resolution),
+            yaw_rate=quantise(yaw_rate + self._gyro_bias + c.gyro_sigma * n_gyro,
+                              c.gyro_resolution, c.gyro_range),
             accel_forward=quantise(forward + self._accel_bias[0] + c.accel_sigma * n_fwd,
-                                   c.accel_resolution),
+                                   c.accel_resolution, c.accel_range),
             accel_lateral=quantise(lateral + self._accel_bias[1] + c.accel_sigma * n_lat,
-                                   c.accel_resolution),
+                                   c.accel_resolution, c.accel_range),
         )

@@ -11,6 +11,8 @@ It stands where a real chair's power module and sensors stand. It owns a
   stays stopped until commands come again;
 - sends WHEEL_ODOM (encoder counts modulo 2**24, as the DBC carries them) and IMU at their
   DBC rates;
+- optionally simulates a localisation source (``localization``): noisy fixes of the true pose
+  at a few hertz, sent as POSE + POSE_HEADING from the plant's node id;
 - records ground truth for metrics, which never goes on the bus.
 """
 from __future__ import annotations
@@ -20,15 +22,19 @@ from dataclasses import dataclass
 import pydantic
 
 from ..config import Strict
+from ..estimation.fix_source import PoseFixSource, PoseFixSourceConfig
 from ..motor import SetPointRejected
 from ..plant import GroundTruth, Plant, PlantConfig
 from ..protocol import LinkState, dbc
-from ..protocol.messages import Imu, NodeType, WheelCommand, WheelMode, WheelOdometry
+from ..protocol.messages import (Imu, NodeType, Pose, PoseHeading, WheelCommand, WheelMode,
+                                 WheelOdometry)
 from .base import Node, RunContext
 
 
 class PlantNodeConfig(Strict):
     plant: PlantConfig = PlantConfig()
+    localization: PoseFixSourceConfig | None = pydantic.Field(
+        None, description="simulate a localisation source sending pose fixes; None: none")
     truth_rate_hz: pydantic.PositiveFloat = pydantic.Field(
         20.0, description="how often ground truth and clearance are recorded for metrics")
 
@@ -63,6 +69,11 @@ class PlantNode(Node):
         self.every(catalog.by_name["IMU"].cycle_time, self._send_imu, "imu")
         self.every(1.0 / self.config.truth_rate_hz, self._record_truth, "truth")
         self.every(0.01, self._watch_commands, "command watchdog")
+        self.fix_source = None
+        if self.config.localization is not None:
+            fixes = self.config.localization.model_copy(update={"seed": context.seed * 1000 + node_id})
+            self.fix_source = PoseFixSource(fixes)
+            self.every(1.0 / fixes.rate_hz, self._send_fix, "localisation fix")
 
     def on_message(self, received) -> None:
         command = received.message
@@ -89,13 +100,20 @@ class PlantNode(Node):
             self.note("WHEEL_CMD stale: motors stopped")
 
     def _send_odometry(self) -> None:
-        left, right = self.plant.encoder_ticks()
+        left, right = self.plant.encoder_ticks(at=self.clock())
         modulus = WheelOdometry.TICK_MODULUS
         self.send(WheelOdometry(left % modulus, right % modulus))
 
     def _send_imu(self) -> None:
         sample = self.plant.imu_sample()
         self.send(Imu(sample.yaw_rate, sample.accel_forward, sample.accel_lateral))
+
+    def _send_fix(self) -> None:
+        fix = self.fix_source.poll(self.plant.truth)
+        if fix is not None:  # both halves, always, so their counters pair (see pose_pairing)
+            self.send(Pose(fix.x, fix.y))
+            self.send(PoseHeading(fix.theta, fix.position_sigma, fix.position_sigma,
+                                  fix.heading_sigma))
 
     def _record_truth(self) -> None:
         touching = tuple(sorted({contact.obstacle for contact in self.plant.contacts()}))

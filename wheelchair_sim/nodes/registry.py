@@ -9,6 +9,7 @@ from typing import Any
 
 from .. import config
 from .base import Node, RunContext
+from .estimator_node import EstimatorNode
 from .joystick_node import ScriptedJoystick
 from .manual_drive import ManualDrive
 from .plant_node import PlantNode
@@ -17,6 +18,7 @@ NODE_TYPES: dict[str, type[Node]] = {
     "plant": PlantNode,
     "scripted_joystick": ScriptedJoystick,
     "manual_drive": ManualDrive,
+    "estimator": EstimatorNode,
 }
 
 

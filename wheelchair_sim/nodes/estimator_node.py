@@ -1,0 +1,109 @@
+"""The estimator node: wheel odometry, gyro and pose fixes in, the chair's pose out, on CAN.
+
+It runs :class:`~wheelchair_sim.estimation.pose_filter.PoseFilter` (a filterpy EKF over
+``[x, y, θ, v, ω]``) on the frames it receives:
+
+- WHEEL_ODOM (encoder counts, modulo 2**24) → prediction from the wheels;
+- IMU → update from the gyro's yaw rate;
+- POSE + POSE_HEADING from the localisation source's node (``fix_node_id``: the plant, which
+  simulates one) → an absolute pose update, gated.
+
+Every POSE period (20 ms, from the DBC) it sends its estimate as POSE + POSE_HEADING (the
+covariance diagonal as standard deviations); while the WHEEL_ODOM link is not ``ok`` it
+predicts on its own state (coasting) first. A stale sensor is visible on the bus: the node's HEARTBEAT health goes
+to WARNING while one is, and the change is noted in its events. The start pose is the world's
+start pose (the chair is where the scenario puts it, as on a docking station).
+"""
+from __future__ import annotations
+
+import pydantic
+
+from ..chair import ChairSpec
+from ..config import Strict
+from ..estimation.pose_filter import OdometryGeometry, PoseFilter, PoseFilterConfig, PoseFix
+from ..protocol import LinkState, dbc
+from ..protocol.messages import (Health, Imu, NodeType, Pose, PoseHeading, WheelOdometry)
+from .base import Node, RunContext
+from .pose_pairing import PosePairing
+
+_CHAIR = ChairSpec()
+
+
+def _default_filter() -> PoseFilterConfig:
+    return PoseFilterConfig(geometry=OdometryGeometry(
+        wheel_radius=_CHAIR.drive_wheel_radius, track=_CHAIR.track,
+        counter_bits=24, max_wheel_speed=_CHAIR.wheel_speed_limit))
+
+
+class EstimatorConfig(Strict):
+    filter: PoseFilterConfig = pydantic.Field(default_factory=_default_filter)
+    odometry_node_id: pydantic.conint(ge=1, le=127) | None = pydantic.Field(
+        None, description="take WHEEL_ODOM and IMU from this node only (default: the first heard)")
+    fix_node_id: pydantic.conint(ge=1, le=127) | None = pydantic.Field(
+        3, description="the node whose POSE frames are localisation fixes; None: no fixes")
+
+
+class EstimatorNode(Node):
+    node_type = NodeType.ESTIMATOR
+    subscribes = ("WHEEL_ODOM", "IMU", "POSE", "POSE_HEADING")
+    Config = EstimatorConfig
+
+    def __init__(self, name: str, node_id: int, context: RunContext,
+                 config: EstimatorConfig | None = None) -> None:
+        super().__init__(name, node_id, context)
+        self.config = config or EstimatorConfig()
+        start = context.world.start if context.world is not None else None
+        self.filter = PoseFilter(self.config.filter, *((start.x, start.y, start.theta) if start else ()),
+                                 time=self.clock())
+        self.sensor_id = self.config.odometry_node_id
+        self.fixes = PosePairing()
+        self.published = 0
+        self._stale: tuple[str, ...] = ()
+        self.every(dbc.default_catalog().by_name["POSE"].cycle_time, self._publish, "pose")
+
+    def on_message(self, received) -> None:
+        message, now = received.message, self.clock()
+        if isinstance(message, (WheelOdometry, Imu)):
+            if self.sensor_id is None:
+                self.sensor_id = received.node_id
+            if received.node_id != self.sensor_id:
+                return
+            if isinstance(message, WheelOdometry):
+                self.filter.predict_odometry(now, message.left_ticks, message.right_ticks)
+            else:
+                self.filter.update_yaw_rate(self._update_time(now), message.yaw_rate)
+        elif received.node_id == self.config.fix_node_id:
+            fix = self.fixes.add(received)
+            if fix is not None:
+                self.filter.update_pose_fix(PoseFix(self._update_time(now), fix.x, fix.y, fix.theta,
+                                                    max(fix.std_x, fix.std_y), fix.std_theta))
+
+    def _update_time(self, now: float) -> float:
+        """When to apply a gyro sample or a fix. Frames carry no time stamps: the plant samples
+        its gyro with its encoders, and the IMU frame follows WHEEL_ODOM, so while odometry is
+        fresh an update belongs to the last odometry instant (a fix is then at most one
+        odometry period old, 8 mm at 0.8 m/s against its ±2 cm); only without odometry does the
+        filter move on to the arrival time by itself."""
+        period = dbc.default_catalog().by_name["WHEEL_ODOM"].cycle_time
+        return self.filter.time if now - self.filter.time <= period else now
+
+    def _publish(self) -> None:
+        now = self.clock()
+        odometry = (self.receiver.link(self.sensor_id, "WHEEL_ODOM").state
+                    if self.sensor_id is not None else LinkState.LOST)
+        if odometry is not LinkState.OK:  # no wheel frames of late: coast on the state
+            self.filter.predict(now)
+        stale = self.filter.stale(now)
+        names = tuple(name for name in ("odometry", "yaw_rate", "pose_fix") if getattr(stale, name))
+        if names != self._stale:
+            self.note(f"stale: {', '.join(names)}; predicting without them" if names
+                      else "all sensors fresh")
+            self._stale = names
+        self.heartbeat.health = Health.WARNING if names else Health.OK
+        estimate = self.filter.estimate(now)
+        covariance = estimate.covariance
+        # both halves, always: their counters must advance together for receivers to pair them
+        sent = self.send(Pose(estimate.x, estimate.y))
+        sent &= self.send(PoseHeading.from_variances(estimate.theta, covariance[0, 0],
+                                                     covariance[1, 1], covariance[2, 2]))
+        self.published += sent
