@@ -11,7 +11,8 @@ a bus exception, so it is supervised: every reception error is counted; after
 ``max_bus_errors`` within a second the bus is closed and opened again, up to
 ``max_reopens`` times, and then the runner fails loudly with :class:`BusFailure` (exit status
 3 of the command). A frame that cannot be sent (``ENOBUFS`` on a full SocketCAN queue, a bus
-error) is counted and dropped; the node goes on.
+error) is counted and dropped, and sending pauses briefly (a growing back-off) before the
+next try; the node goes on.
 
 The runner stops cleanly on SIGINT or SIGTERM, or after ``duration`` seconds, and then prints
 one line of JSON: the node's counters and link statistics (and, for the plant, where the
@@ -64,7 +65,8 @@ class ReceptionStats:
     frames: int = 0
     errors: int = 0
     reopens: int = 0
-    send_errors: int = 0
+    send_errors: int = 0  # frames not sent
+    send_backoffs: int = 0  # times sending paused after a failed send
     last_error: str = ""
     error_times: list[float] = field(default_factory=list)
 
@@ -112,6 +114,8 @@ class RealTimeRunner:
         self.bus: can.BusABC | None = None
         self._notifier: can.Notifier | None = None
         self._inbox = _Inbox(self.stats)
+        self._send_backoff = 0.0  # s of wall time; 0 while sends succeed
+        self._send_resume = 0.0
 
     def stop(self, *_signal) -> None:
         """Ask the runner to finish (safe from a signal handler)."""
@@ -154,14 +158,25 @@ class RealTimeRunner:
         self._connect()
 
     def _send(self, frames: list[can.Message]) -> None:
-        for frame in frames:
+        # A full transmit queue (ENOBUFS) frees up only as the bus drains it: hammering it
+        # wastes the node's time slice. So the rest of the tick's frames are dropped and sending
+        # pauses, 1 ms after the first failure, doubling up to 64 ms, until a send succeeds.
+        if frames and time.monotonic() < self._send_resume:
+            self.stats.send_errors += len(frames)
+            return
+        for index, frame in enumerate(frames):
             try:
                 self.bus.send(frame, timeout=0.01)
             except (can.CanError, OSError) as error:  # ENOBUFS, a bus-off controller, ...
-                self.stats.send_errors += 1
-                if self.stats.send_errors == 1 or self.stats.send_errors % 1000 == 0:
-                    log.warning("%s: cannot send (%s); %d frames dropped so far", self.node.name,
-                                error, self.stats.send_errors)
+                self.stats.send_errors += len(frames) - index
+                self.stats.send_backoffs += 1
+                self._send_backoff = min(2 * self._send_backoff or 0.001, 0.064)
+                self._send_resume = time.monotonic() + self._send_backoff
+                if self.stats.send_backoffs == 1 or self.stats.send_backoffs % 100 == 0:
+                    log.warning("%s: cannot send (%s); backing off %.0f ms; %d frames dropped so far",
+                                self.node.name, error, 1000 * self._send_backoff, self.stats.send_errors)
+                return
+        self._send_backoff = 0.0
 
     def run(self) -> dict:
         node, clock = self.node, self.node.clock
@@ -200,7 +215,7 @@ class RealTimeRunner:
             "missed_deadlines": node.stats.missed_deadlines,
             "max_lateness_s": round(node.stats.max_lateness, 4),
             "reception_errors": self.stats.errors, "bus_reopens": self.stats.reopens,
-            "send_errors": self.stats.send_errors,
+            "send_errors": self.stats.send_errors, "send_backoffs": self.stats.send_backoffs,
             "rejected": {reason.name: count for reason, count in node.receiver.rejections.items()},
             "peers": {str(peer): state.value for peer, state in node.peers.states().items()},
             "links": node.link_summary(),
