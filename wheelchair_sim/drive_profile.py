@@ -34,7 +34,8 @@ class DriveProfile(Strict):
     max_reverse_speed: Positive = pydantic.Field(0.6, description="m/s")
     max_turn_rate: Positive = pydantic.Field(2.0, description="rad/s")
     acceleration: Positive = pydantic.Field(1.0, description="m/s², speeding up")
-    deceleration: Positive = pydantic.Field(2.0, description="m/s², slowing down")
+    deceleration: Positive = pydantic.Field(
+        2.2, description="m/s², slowing down (from 1.67 m/s the chair stands within 0.7 m)")
     emergency_deceleration: Positive = pydantic.Field(
         2.5, description="m/s², failsafe and ESTOP stops (no jerk limit)")
     jerk: Positive = pydantic.Field(6.0, description="m/s³")
@@ -67,14 +68,14 @@ class _Channel:
         self.up, self.down, self.jerk = maximum_up, maximum_down, jerk
         self.low, self.high = low, high
 
-    def follow(self, target: float, dt: float, emergency: float | None = None) -> float:
-        """Move towards ``target``; ``emergency`` (a deceleration) brakes without a jerk limit."""
+    def follow(self, target: float, dt: float, braking: float | None = None) -> float:
+        """Move towards ``target``; ``braking`` (a deceleration) brakes without a jerk limit."""
         target = min(self.high, max(self.low, target))
         error = target - self.value
         # speeding up = moving away from zero; the profile allows less of that than braking
         away = error * self.value > 0 or (self.value == 0 and error != 0)
-        if emergency is not None and not away:
-            self.rate = math.copysign(min(emergency, abs(error) / dt), error)
+        if braking is not None and not away:
+            self.rate = math.copysign(min(braking, abs(error) / dt), error)
         else:
             limit = self.up if away else self.down
             # the largest rate from which the jerk limit can still bring the rate to zero
@@ -103,16 +104,18 @@ class MotionLimiter:
         """What the chair is being asked for now: (m/s, rad/s)."""
         return self._v.value, self._omega.value
 
-    def step(self, v: float, omega: float, dt: float, emergency: bool = False) -> tuple[float, float]:
-        """One step towards the demand; ``emergency`` ignores it and brakes to a stop at the
-        emergency deceleration, with no jerk limit (failsafes and ESTOP)."""
+    def step(self, v: float, omega: float, dt: float) -> tuple[float, float]:
+        """One step towards the demand ``(v, ω)`` within every limit of the profile."""
         if not (math.isfinite(v) and math.isfinite(omega)):
             raise ValueError(f"demand ({v!r}, {omega!r}) is not finite")
-        if emergency:
-            p = self.profile
-            return (self._v.follow(0.0, dt, p.emergency_deceleration),
-                    self._omega.follow(0.0, dt, p.turn_acceleration))
         return self._v.follow(v, dt), self._omega.follow(omega, dt)
+
+    def stop(self, dt: float, deceleration: float | None = None) -> tuple[float, float]:
+        """One step of braking to a stop at ``deceleration`` (m/s², default the profile's),
+        without the jerk limit: failsafes and ESTOP stop as soon as the profile allows."""
+        p = self.profile
+        return (self._v.follow(0.0, dt, deceleration or p.deceleration),
+                self._omega.follow(0.0, dt, p.turn_acceleration))
 
     @property
     def stopped(self) -> bool:

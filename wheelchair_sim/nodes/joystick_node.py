@@ -4,8 +4,9 @@ The script is a list of rows ``{t: 2.0, forward: 600, turn: -200}``: from time `
 on the node's clock since the run started) the stick holds that deflection (thousandths of
 full scale, −1000…1000, as MAVLink MANUAL_CONTROL; ``turn`` > 0 is counter-clockwise), until
 the next row. With ``ramp: true`` the deflection moves linearly between rows instead. Before
-the first row and after ``stop_after`` (if set) the stick is silent: no frames at all, as when
-the joystick module is unplugged.
+the first row, after ``stop_after`` (if set) and from a row with ``silent: true`` to the next
+row, the stick is silent: no frames at all, as when the joystick module's cable is cut. A row
+with ``estop: true`` also sends one ESTOP (reason BUTTON) at its time, as the stop button.
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ import pydantic
 
 from ..config import Strict
 from ..protocol import dbc
-from ..protocol.messages import Joystick, NodeType
+from ..protocol.messages import EmergencyStop, Joystick, NodeType, StopReason
 from .base import Node, RunContext
 
 Deflection = pydantic.conint(ge=-1000, le=1000)
@@ -26,6 +27,8 @@ class StickRow(Strict):
     forward: Deflection = 0
     turn: Deflection = 0
     buttons: pydantic.conint(ge=0, le=255) = 0
+    silent: bool = False
+    estop: bool = False
 
 
 class ScriptedJoystickConfig(Strict):
@@ -51,6 +54,8 @@ def stick_at(config: ScriptedJoystickConfig, t: float) -> Joystick | None:
         return None
     index = bisect.bisect_right([row.t for row in rows], t + 1e-9) - 1
     row = rows[index]
+    if row.silent:
+        return None
     if config.ramp and index + 1 < len(rows):
         after = rows[index + 1]
         share = (t - row.t) / (after.t - row.t)
@@ -61,7 +66,7 @@ def stick_at(config: ScriptedJoystickConfig, t: float) -> Joystick | None:
 
 class ScriptedJoystick(Node):
     node_type = NodeType.JOYSTICK
-    sends_commands = ("JOYSTICK",)
+    sends_commands = ("JOYSTICK", "ESTOP")
     Config = ScriptedJoystickConfig
 
     def __init__(self, name: str, node_id: int, context: RunContext,
@@ -69,9 +74,14 @@ class ScriptedJoystick(Node):
         super().__init__(name, node_id, context)
         self.config = config or ScriptedJoystickConfig()
         self._start = self.clock()
+        self._estops = [row.t for row in self.config.script if row.estop]
         self.every(dbc.default_catalog().by_name["JOYSTICK"].cycle_time, self._send_stick, "stick")
 
     def _send_stick(self) -> None:
-        stick = stick_at(self.config, self.clock() - self._start)
+        now = self.clock() - self._start
+        while self._estops and self._estops[0] <= now + 1e-9:
+            self._estops.pop(0)
+            self.send(EmergencyStop(StopReason.BUTTON))
+        stick = stick_at(self.config, now)
         if stick is not None:
             self.send(stick)

@@ -6,9 +6,9 @@ within the profile, and the result leaves as WHEEL_CMD every 10 ms. It is what d
 chair until the navigation controller (paper §2, issue 7) takes its place, and its manual mode.
 
 Failsafes, on the node's clock: a JOYSTICK link that is not ``ok`` (stale after 50 ms by
-default) or an ESTOP brakes the chair to a stop at the
-emergency deceleration; afterwards it moves again only once the stick has come back to
-neutral, as real chairs require.
+default) brakes the chair to a stop at the profile's deceleration, an ESTOP at the emergency
+deceleration; afterwards it moves again only once the stick has come back to neutral, as
+real chairs require.
 """
 from __future__ import annotations
 
@@ -78,10 +78,14 @@ class ManualDrive(Node):
             v, omega = self.limiter.step(*stick_to_velocity(self.stick.forward, self.stick.turn,
                                                             self.config.profile), self.period)
         else:
-            v, omega = self.limiter.step(0.0, 0.0, self.period, emergency=True)
+            v, omega = self.limiter.stop(self.period, self._deceleration())
         profile = self.config.profile
         left, right = wheel_speeds(v, omega, profile.wheel_radius, profile.track)
         self.send(WheelCommand(left, right, WheelMode.DRIVE))
+
+    def _deceleration(self) -> float:
+        profile = self.config.profile
+        return profile.emergency_deceleration if self.failsafe.startswith("ESTOP") else profile.deceleration
 
     def _neutral(self) -> bool:
         return (self.stick is not None and abs(self.stick.forward) <= NEUTRAL_BAND

@@ -12,6 +12,7 @@ from .base import Node, RunContext
 from .estimator_node import EstimatorNode
 from .joystick_node import ScriptedJoystick
 from .manual_drive import ManualDrive
+from .navigation_node import NavigationNode
 from .plant_node import PlantNode
 
 NODE_TYPES: dict[str, type[Node]] = {
@@ -19,6 +20,7 @@ NODE_TYPES: dict[str, type[Node]] = {
     "scripted_joystick": ScriptedJoystick,
     "manual_drive": ManualDrive,
     "estimator": EstimatorNode,
+    "navigation": NavigationNode,
 }
 
 

@@ -1,0 +1,34 @@
+# The paper's collaborative obstacle avoidance (Kelouwani 2013, §3, Figures 3-10) with the
+# whole stack on the bus: the human drives straight from A (0, 0) to B (20, 0) at 0.8 m/s and
+# does not steer round the obstacle 12 m ahead; the deliberative layer's detour (way-points
+# below) leaves the human's line after 8 m, passes the obstacle 1 m to its left and rejoins
+# the line at 16 m. Shared mode (R_a = I): the sequencer blends the human's signal with the
+# autonomous module's. Try --mode autonomous or manual with
+#   wheelchair-sim run paper_obstacle --set navigation.mode=manual
+description: the paper's obstacle on the human's straight line, shared control
+seed: 1
+duration: 30.0
+world: worlds/open_floor.yaml
+nodes:
+  - name: plant
+    type: plant
+    node_id: 3
+    params:
+      localization: {rate_hz: 2.0, position_sigma: 0.02, heading_sigma: 0.01}
+  - {name: estimator, type: estimator, node_id: 4}
+  - name: navigation
+    type: navigation
+    node_id: 1
+    params:
+      mode: shared
+      maneuver: AVOID_LEFT
+      waypoints: [[0, 0], [2, 0], [4, 0], [6, 0], [7.5, 0], [9, 0.3], [10.5, 0.9], [12, 1.1],
+                  [13.5, 0.9], [15, 0.3], [16.5, 0], [18, 0], [20, 0]]
+  - name: joystick
+    type: scripted_joystick
+    node_id: 2
+    params:
+      script:
+        - {t: 0.0, forward: 0, turn: 0}       # neutral at power-on
+        - {t: 1.0, forward: 479, turn: 0}     # straight ahead at 0.8 m/s, never steering
+        - {t: 27.0, forward: 0, turn: 0}      # let go at B

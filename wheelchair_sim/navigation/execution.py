@@ -1,0 +1,85 @@
+"""The execution layer (paper §2.3): planned configurations to wheel speeds, within limits.
+
+The sequencer hands over a plan every ``ΔT``: configurations ``X(0) … X(M)`` at times
+``t₀ + kΔT`` (world frame, ``[x, y, θ]``, θ unwrapped). Every execution period (10 ms) this
+layer
+
+1. takes the reference at the current time from the plan, interpolating between stages, with
+   its rates: ``v_r`` the stage's displacement along the reference heading per ``ΔT`` (the
+   paper's holonomic plan projected onto what a differential drive can do), ``ω_r = Δθ/ΔT``;
+2. asks the tracking law (:mod:`.tracking`, Kanayama 1990) for the body-frame demand
+   ``(v, ω)`` that brings the measured pose onto that reference;
+3. passes the demand through the drive profile's :class:`~wheelchair_sim.drive_profile.MotionLimiter`
+   (speed, acceleration, deceleration, jerk) — what leaves this layer never exceeds the
+   profile — and turns it into left and right wheel speeds.
+
+Braking for a failsafe bypasses the plan: :meth:`ExecutionLayer.brake` decelerates to a stop
+at the profile's deceleration (or the emergency deceleration for ESTOP), without the jerk
+limit, because stopping soon matters more than comfort then.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..drive_profile import DriveProfile, MotionLimiter, wheel_speeds
+from .tracking import TrackingGains, track
+
+
+@dataclass(frozen=True)
+class TimedPlan:
+    """Planned configurations ``X`` (M+1, 3) at ``start + k·dt`` seconds."""
+
+    start: float
+    dt: float
+    X: np.ndarray
+
+    def reference(self, t: float) -> tuple[float, float, float, float, float]:
+        """``(x_r, y_r, θ_r, v_r, ω_r)`` at time ``t`` (held at the last stage beyond the plan)."""
+        last = len(self.X) - 1
+        position = min(max((t - self.start) / self.dt, 0.0), float(last))
+        k = min(int(position), last - 1)
+        share = position - k
+        a, b = self.X[k], self.X[k + 1]
+        x, y, theta = a + share * (b - a)
+        dx, dy, dtheta = (b - a) / self.dt
+        v_r = dx * math.cos(theta) + dy * math.sin(theta)
+        if t >= self.start + last * self.dt:  # the plan is used up: stand at its end
+            v_r, dtheta = 0.0, 0.0
+        return float(x), float(y), float(theta), float(v_r), float(dtheta)
+
+
+class ExecutionLayer:
+    def __init__(self, profile: DriveProfile, gains: TrackingGains | None = None,
+                 period: float = 0.01) -> None:
+        self.profile = profile
+        self.gains = gains or TrackingGains()
+        self.period = period
+        self.limiter = MotionLimiter(profile)
+        self.plan: TimedPlan | None = None
+
+    def follow(self, plan: TimedPlan) -> None:
+        self.plan = plan
+
+    def step(self, t: float, pose: tuple[float, float, float]) -> tuple[float, float]:
+        """Wheel speeds (rad/s, left and right) for the measured ``pose`` at time ``t``."""
+        if self.plan is None:
+            return self.brake()
+        x_r, y_r, theta_r, v_r, omega_r = self.plan.reference(t)
+        v, omega = track(*pose, x_r, y_r, theta_r, v_r, omega_r, self.gains)
+        return self._wheels(*self.limiter.step(v, omega, self.period))
+
+    def brake(self, emergency: bool = False) -> tuple[float, float]:
+        """Wheel speeds one period further into a stop (the plan is dropped)."""
+        self.plan = None
+        deceleration = self.profile.emergency_deceleration if emergency else self.profile.deceleration
+        return self._wheels(*self.limiter.stop(self.period, deceleration))
+
+    @property
+    def stopped(self) -> bool:
+        return self.limiter.stopped
+
+    def _wheels(self, v: float, omega: float) -> tuple[float, float]:
+        return wheel_speeds(v, omega, self.profile.wheel_radius, self.profile.track)
