@@ -76,4 +76,5 @@ def test_run_and_replay_from_the_command_line(capsys, tmp_path):
 
 def test_run_refuses_an_unknown_scenario_by_name(capsys):
     assert main(["run", "no_such_scenario"]) == 2
-    assert "no scenario 'no_such_scenario'; shipped: joystick_drive" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "no scenario 'no_such_scenario'; shipped: " in err and "paper_obstacle" in err

@@ -14,6 +14,7 @@ the field, with exit status 2; nothing runs.
 from __future__ import annotations
 
 import argparse
+import json
 import logging
 import math
 import sys
@@ -29,7 +30,7 @@ from .resources import config_path
 from .world import load_world
 
 DEFAULT_WORLD = "worlds/demo.yaml"
-DEFAULT_SCENARIO = "joystick_drive"
+DEFAULT_SCENARIO = "paper_obstacle"
 DEFAULT_MANOEUVRE = "manoeuvres/demo.yaml"
 
 
@@ -134,10 +135,23 @@ def _run(args: argparse.Namespace) -> int:
                  if value is not None}
     if args.log_format:
         overrides["log"] = {"format": args.log_format}
-    loaded = load_scenario(args.scenario or DEFAULT_SCENARIO, **overrides)
+    loaded = load_scenario(args.scenario or DEFAULT_SCENARIO, tuple(args.set), **overrides)
     out_dir = Path(args.out) if args.out else Path("out") / loaded.name
     result = run_scenario(loaded, out_dir, progress=not args.quiet)
-    return 1 if _print_run(result, out_dir) else 0
+    return _report(result, out_dir)
+
+
+def _report(result, out_dir: Path) -> int:
+    """Print the run, write metrics.json, print the verdict; the exit status."""
+    from .runtime.metrics import metrics, verdict
+
+    _print_run(result, out_dir)
+    report = metrics(result)
+    (out_dir / "metrics.json").write_text(json.dumps(report, indent=2) + "\n")
+    outcome = verdict(report)
+    print(f"  metrics: {out_dir / 'metrics.json'}")
+    print(outcome.text)
+    return 0 if outcome.passed else 1
 
 
 def _replay(args: argparse.Namespace) -> int:
@@ -145,7 +159,7 @@ def _replay(args: argparse.Namespace) -> int:
 
     out_dir = Path(args.out) if args.out else Path(args.log).parent / "replay"
     result = replay(args.log, args.only, args.scenario, out_dir, progress=not args.quiet)
-    return 1 if _print_run(result, out_dir) else 0
+    return _report(result, out_dir)
 
 
 def _node(args: argparse.Namespace) -> int:
@@ -229,6 +243,8 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, help="override the scenario's seed")
     run.add_argument("--duration", type=float, help="override the scenario's duration, s")
     run.add_argument("--log-format", choices=["log", "asc", "blf"], help="bus log format")
+    run.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
+                     help="set a node parameter, e.g. navigation.mode=manual; repeatable")
     run.add_argument("--quiet", action="store_true", help="no progress line")
     run.set_defaults(run=_run)
 

@@ -78,13 +78,20 @@ class _Channel:
             self.rate = math.copysign(min(braking, abs(error) / dt), error)
         else:
             limit = self.up if away else self.down
-            # the largest rate from which the jerk limit can still bring the rate to zero
-            wanted = math.copysign(min(limit, math.sqrt(2 * self.jerk * abs(error))), error)
-            step = self.jerk * dt
+            # the largest rate from which the jerk limit can still bring the rate to zero on
+            # target, one step's lag included: r²/(2J) + r·dt = |error|
+            j = self.jerk
+            reachable = j * (math.sqrt(dt * dt + 2 * abs(error) / j) - dt)
+            wanted = math.copysign(min(limit, reachable), error)
+            step = j * dt
             self.rate += max(-step, min(step, wanted - self.rate))
         new = self.value + self.rate * dt
-        if (target - new) * error <= 0:  # reached or passed the target: settle on it
+        if (target - new) * error <= 0 and (braking is not None or abs(self.rate) <= 2 * self.jerk * dt):
+            # on target, and slow enough to stop changing within the jerk limit: settle there
+            # (a target that jumped towards the value is overshot and come back to instead)
             new, self.rate = target, 0.0
+        if not self.low <= new <= self.high:
+            new, self.rate = min(self.high, max(self.low, new)), 0.0
         self.value = new
         return new
 

@@ -3,8 +3,10 @@
 # does not steer round the obstacle 12 m ahead; the deliberative layer's detour (way-points
 # below) leaves the human's line after 8 m, passes the obstacle 1 m to its left and rejoins
 # the line at 16 m. Shared mode (R_a = I): the sequencer blends the human's signal with the
-# autonomous module's. Try --mode autonomous or manual with
-#   wheelchair-sim run paper_obstacle --set navigation.mode=manual
+# autonomous module's. Try the other modes:
+#   wheelchair-sim run paper_obstacle --set navigation.mode=manual       (the human alone)
+#   wheelchair-sim run paper_obstacle --set navigation.mode=autonomous   (R_a = 0.01 I)
+#   wheelchair-sim run paper_obstacle --set navigation.r_a=5              (any R_a level)
 description: the paper's obstacle on the human's straight line, shared control
 seed: 1
 duration: 30.0

@@ -49,11 +49,13 @@ from ..config import Strict
 
 
 class TrackingGains(Strict):
-    """Kanayama's gains; the defaults track at wheelchair speeds with a ~1 s lateral settling."""
+    """Kanayama's gains. The defaults give the lateral loop a natural frequency of 2 rad/s at
+    1 m/s, critically damped: fast enough to hold a path to a centimetre, slow enough for the
+    drive profile's turn acceleration (3 rad/s²), which faster gains overshoot against."""
 
     k_x: pydantic.PositiveFloat = pydantic.Field(3.0, description="1/s, along-track")
-    k_y: pydantic.PositiveFloat = pydantic.Field(9.0, description="1/m², lateral")
-    k_theta: pydantic.PositiveFloat = pydantic.Field(6.0, description="1/m, heading (2√k_y: critical)")
+    k_y: pydantic.PositiveFloat = pydantic.Field(4.0, description="1/m², lateral")
+    k_theta: pydantic.PositiveFloat = pydantic.Field(4.0, description="1/m, heading (2√k_y: critical)")
     heading_gain_at_rest: pydantic.PositiveFloat = pydantic.Field(
         3.0, description="1/s, heading correction when the reference does not move")
 

@@ -70,8 +70,8 @@ class NavigationConfig(Strict):
     required_nodes: tuple[pydantic.conint(ge=1, le=127), ...] = pydantic.Field(
         (3, 4), description="peers without which the chair must not move (plant, estimator)")
     resync_distance: pydantic.PositiveFloat = pydantic.Field(
-        0.25, description="m; a chair this far from its plan is planned for afresh from its pose")
-    resync_heading: pydantic.PositiveFloat = pydantic.Field(0.35, description="rad; likewise")
+        1.0, description="m; a chair this far from its plan is planned for afresh from its pose")
+    resync_heading: pydantic.PositiveFloat = pydantic.Field(1.2, description="rad; likewise")
 
     @pydantic.field_validator("waypoints")
     @classmethod

@@ -21,6 +21,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import json
+import math
 import sys
 import time
 from dataclasses import dataclass, field
@@ -114,9 +115,11 @@ class LockstepRun:
         self.context = RunContext(self.clock, seed=scenario.seed, world=loaded.world,
                                   settings=loaded.protocol, key=key)
         self.nodes: list[Node] = []
+        self._dies_at: list[float] = []
         for entry in scenario.nodes:
             self.nodes.append(registry.node_class(entry.type)(
                 entry.name, entry.node_id, self.context, loaded.params[entry.name]))
+            self._dies_at.append(entry.stop_at if entry.stop_at is not None else math.inf)
         self.bitrate = scenario.bitrate
         self.progress = progress
         catalog = dbc.default_catalog()
@@ -157,6 +160,7 @@ class LockstepRun:
         """Add a node built on this run's context (before :meth:`run`)."""
         function_codes = {spec.name: spec.function_code for spec in dbc.default_catalog()}
         self.nodes.append(node)
+        self._dies_at.append(math.inf)
         self._accepts.append(frozenset(function_codes[name] for name in node.accepts()))
 
     # -- scheduling --------------------------------------------------------------------------
@@ -209,7 +213,7 @@ class LockstepRun:
             self._writer.on_message_received(on_wire)
         code = frame.arbitration_id >> dbc.FUNCTION_SHIFT
         for index, node in enumerate(self.nodes):
-            if index != sender and code in self._accepts[index]:
+            if index != sender and code in self._accepts[index] and now < self._dies_at[index]:
                 node.handle(on_wire)
                 self._collect(index)
         self._push(now, _ARBITRATE, -1)  # the next frame: once this instant has queued its own
@@ -230,6 +234,9 @@ class LockstepRun:
                 self.clock.now = when
                 if kind == _TASK:
                     node = self.nodes[index]
+                    if when >= self._dies_at[index]:
+                        node.note("stopped (scenario stop_at)")
+                        continue
                     node.run_due()
                     self._collect(index)
                     self._push(node.next_due(), _TASK, index)

@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import pydantic
+import yaml
 
 from .. import config
 from ..config import ConfigError, Strict
@@ -45,6 +46,9 @@ class NodeEntry(Strict):
     type: str
     node_id: pydantic.conint(ge=1, le=127)
     params: dict[str, Any] = pydantic.Field(default_factory=dict)
+    stop_at: pydantic.PositiveFloat | None = pydantic.Field(
+        None, description="s; the node dies then (fault injection, lockstep runs): it sends and "
+                          "hears nothing more, as a killed process")
 
 
 class LogSettings(Strict):
@@ -136,13 +140,42 @@ def scenario_path(name_or_path: str | Path) -> Path:
     return shipped
 
 
-def load_scenario(name_or_path: str | Path, **overrides: Any) -> LoadedScenario:
-    """A scenario from a file (or a shipped one by name), with top-level ``overrides``."""
+def load_scenario(name_or_path: str | Path, settings: tuple[str, ...] = (),
+                  **overrides: Any) -> LoadedScenario:
+    """A scenario from a file (or a shipped one by name), with top-level ``overrides`` and
+    node parameter ``settings`` (``"navigation.mode=manual"``, see :func:`apply_settings`)."""
     path = scenario_path(name_or_path)
     scenario = config.load(Scenario, path)
-    if overrides:
-        scenario = config.validate(Scenario, {**scenario.model_dump(), **overrides}, str(path))
+    if overrides or settings:
+        data = apply_settings({**scenario.model_dump(exclude_unset=True), **overrides}, settings)
+        scenario = config.validate(Scenario, data, str(path))
     return LoadedScenario(scenario, str(path), path.parent)
+
+
+def apply_settings(data: dict[str, Any], settings: tuple[str, ...]) -> dict[str, Any]:
+    """``data`` with node parameters set: each setting is ``NODE.PARAM[.FIELD...]=VALUE``, the
+    value read as YAML (``navigation.mode=manual``, ``navigation.r_a=5``,
+    ``plant.localization.rate_hz=5``)."""
+    nodes = [dict(node, params=dict(node.get("params", {}))) for node in data.get("nodes", [])]
+    for setting in settings:
+        where, sep, text = setting.partition("=")
+        parts = where.strip().split(".")
+        if not sep or len(parts) < 2 or not all(parts):
+            raise ConfigError(f"--set {setting!r}: expected NODE.PARAM=VALUE")
+        node = next((n for n in nodes if n.get("name") == parts[0]), None)
+        if node is None:
+            raise ConfigError(f"--set {setting!r}: no node {parts[0]!r} "
+                              f"(nodes: {', '.join(n.get('name', '?') for n in nodes)})")
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ConfigError(f"--set {setting!r}: the value is not valid YAML") from None
+        target = node["params"]
+        for key in parts[1:-1]:
+            target[key] = dict(target.get(key) or {})
+            target = target[key]
+        target[parts[-1]] = value
+    return {**data, "nodes": nodes}
 
 
 def scenario_from_data(data: dict[str, Any], source: str = "<scenario>") -> LoadedScenario:
