@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import drive, travelled
+from plant_support import drive, travelled
 
 
 def test_straight_run_of_five_metres_at_rw_with_little_drift(make_plant):

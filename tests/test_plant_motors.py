@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from wheelchair_sim.motor import MotorController, SetPointRejected
-from conftest import drive
+from plant_support import drive
 
 
 def accelerations(trace, dt, window=0.05):
