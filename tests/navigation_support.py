@@ -12,7 +12,7 @@ WHEEL_RADIUS, TRACK = 0.17, 0.56
 
 
 def closed_loop(navigation: dict, script: list[dict], seconds: float, world: dict | None = None,
-                out=None, nodes: dict | None = None, **scenario):
+                out=None, nodes: dict | None = None, extra_nodes: list[dict] = (), **scenario):
     """Scripted joystick → navigation → plant → estimator → navigation, in lockstep."""
     entries = [
         {"name": "plant", "type": "plant", "node_id": 3,
@@ -23,6 +23,7 @@ def closed_loop(navigation: dict, script: list[dict], seconds: float, world: dic
     ]
     for entry in entries:
         entry.update((nodes or {}).get(entry["name"], {}))
+    entries += list(extra_nodes)
     data = {"seed": 1, "duration": seconds, "world": world or {}, "nodes": entries, **scenario}
     return run_scenario(scenario_from_data(data), out)
 

@@ -85,3 +85,15 @@ def test_the_bus_arbitrates_by_identifier(drive_run):
     frames = read_frames(first / "bus.log", ["WHEEL_CMD", "JOYSTICK", "WHEEL_ODOM", "IMU"])
     at_ten_ms = [f.arbitration_id for f in frames if 0.0099 < f.timestamp < 0.0115]
     assert at_ten_ms == sorted(at_ten_ms) and len(at_ten_ms) == 4
+
+
+@pytest.mark.parametrize("log_format", ["asc", "blf"])
+def test_logs_in_other_python_can_formats_hold_the_same_frames(drive_run, tmp_path, log_format):
+    import can
+
+    _, result, first = drive_run
+    again = run_scenario(load_scenario("joystick_drive", log={"format": log_format}), tmp_path)
+    assert again.log_path.suffix == f".{log_format}"
+    frames = [(f.arbitration_id, bytes(f.data)) for f in can.LogReader(str(again.log_path))]
+    original = [(f.arbitration_id, bytes(f.data)) for f in can.LogReader(str(first / "bus.log"))]
+    assert frames == original and len(frames) == result.bus.frames

@@ -139,3 +139,18 @@ def test_autonomous_mode_follows_the_detour_round_the_obstacle(paper_runs):
     assert max(off_detour) < 0.05
     assert report["collisions"] == 0 and report["min_clearance_m"] > 0.3
     assert report["max_deviation_from_human_m"] > 0.9  # it left the human's line by a metre
+
+
+def test_a_required_peer_going_offline_stops_the_chair():
+    """A third node the controller needs (here node 5) dies; after 3 s of silence it is
+    offline, and the chair brakes to a stop although joystick and pose are fine."""
+    script = [{"t": 0.0, "forward": 0}, {"t": 0.5, "forward": 500}]
+    result = closed_loop({"mode": "manual", "required_nodes": [3, 4, 5]}, script, seconds=10.0,
+                         nodes={}, extra_nodes=[{"name": "helper", "type": "scripted_joystick",
+                                                 "node_id": 5, "stop_at": 2.0,
+                                                 "params": {"script": [{"t": 0.0, "silent": True}]}}])
+    events = result.node("navigation").failsafe_events
+    braking = [t for t, cause, event in events if cause == "NODE_OFFLINE" and event == "braking"]
+    assert braking and 4.9 <= braking[0] <= 5.2  # the last beat near 2.0 s, offline 3 s later
+    track = truth(result)
+    assert track[np.searchsorted(track[:, 0], 4.8), 4] > 0.7 and abs(track[-1, 4]) < 0.01
