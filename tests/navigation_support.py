@@ -1,5 +1,4 @@
 """Building and reading closed-loop lockstep runs for the navigation tests."""
-import math
 
 import numpy as np
 

@@ -7,7 +7,7 @@ import pytest
 from wheelchair_sim.nodes.pose_pairing import PosePairing
 from wheelchair_sim.nodes.replay_node import read_frames
 from wheelchair_sim.protocol import Receiver
-from wheelchair_sim.protocol.messages import Health, Heartbeat
+from wheelchair_sim.protocol.messages import Health
 from wheelchair_sim.runtime.lockstep import run_scenario
 from wheelchair_sim.runtime.scenario import load_scenario, scenario_from_data
 
