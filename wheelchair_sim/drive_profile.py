@@ -45,6 +45,14 @@ class DriveProfile(Strict):
     track: Positive = pydantic.Field(_CHAIR.track, description="m")
 
 
+NEUTRAL_BAND = 50  # thousandths of full scale: a stick this close to centre counts as released
+
+
+def stick_is_neutral(forward: int, turn: int) -> bool:
+    """Whether a joystick deflection is the released stick (as chairs require after a stop)."""
+    return abs(forward) <= NEUTRAL_BAND and abs(turn) <= NEUTRAL_BAND
+
+
 def stick_to_velocity(forward: int, turn: int, profile: DriveProfile) -> tuple[float, float]:
     """Body-frame demand (m/s, rad/s) of a joystick deflection (thousandths of full scale)."""
     f = max(-1000, min(1000, forward)) / 1000

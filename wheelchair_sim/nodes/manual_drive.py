@@ -15,12 +15,12 @@ from __future__ import annotations
 import pydantic
 
 from ..config import Strict
-from ..drive_profile import DriveProfile, MotionLimiter, stick_to_velocity, wheel_speeds
+from ..drive_profile import (DriveProfile, MotionLimiter, stick_is_neutral, stick_to_velocity,
+                             wheel_speeds)
 from ..protocol import LinkState, dbc
 from ..protocol.messages import EmergencyStop, Joystick, NodeType, WheelCommand, WheelMode
 from .base import Node, RunContext
 
-NEUTRAL_BAND = 50  # thousandths: a stick within this of centre counts as released
 WAITING = "waiting for the joystick"
 
 
@@ -88,5 +88,4 @@ class ManualDrive(Node):
         return profile.emergency_deceleration if self.failsafe.startswith("ESTOP") else profile.deceleration
 
     def _neutral(self) -> bool:
-        return (self.stick is not None and abs(self.stick.forward) <= NEUTRAL_BAND
-                and abs(self.stick.turn) <= NEUTRAL_BAND)
+        return self.stick is not None and stick_is_neutral(self.stick.forward, self.stick.turn)

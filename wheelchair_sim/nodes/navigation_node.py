@@ -35,7 +35,7 @@ import numpy as np
 import pydantic
 
 from ..config import Strict
-from ..drive_profile import DriveProfile, MotionLimiter, stick_to_velocity
+from ..drive_profile import DriveProfile, MotionLimiter, stick_is_neutral, stick_to_velocity
 from ..navigation.deliberative import WaypointPath, human_only_window, on_branch
 from ..navigation.execution import ExecutionLayer, TimedPlan
 from ..navigation.human import human_control_signal
@@ -46,7 +46,6 @@ from ..protocol.heartbeat import PeerState
 from ..protocol.messages import (DriveMode, EmergencyStop, Failsafe, FailsafeCause, Joystick,
                                  Maneuver, NodeType, Status, WheelCommand, WheelMode)
 from .base import Node, RunContext
-from .manual_drive import NEUTRAL_BAND
 from .pose_pairing import PosePairing
 
 Point = tuple[float, float]
@@ -170,8 +169,7 @@ class NavigationNode(Node):
         return FailsafeCause.NONE
 
     def _neutral(self) -> bool:
-        return (self.stick is not None and abs(self.stick.forward) <= NEUTRAL_BAND
-                and abs(self.stick.turn) <= NEUTRAL_BAND)
+        return self.stick is not None and stick_is_neutral(self.stick.forward, self.stick.turn)
 
     def _update_failsafe(self) -> None:
         if self.estop and self.execution.stopped and self._neutral():
