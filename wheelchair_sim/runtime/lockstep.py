@@ -203,18 +203,18 @@ class LockstepRun:
 
     def _frame_sent(self, frame: can.Message, sender: int) -> None:
         now = self.clock.now
-        on_wire = can.Message(timestamp=now, arbitration_id=frame.arbitration_id,
-                              data=frame.data, is_extended_id=frame.is_extended_id,
-                              channel=LOG_CHANNEL)
+        # the frame as it appears on the wire: stamped with the time it finished (a frame in
+        # a node's outbox is the runner's from then on, so it is stamped in place)
+        frame.timestamp, frame.channel = now, LOG_CHANNEL
+        code = frame.arbitration_id >> dbc.FUNCTION_SHIFT
         self.bus.frames += 1
-        name = self._names.get(frame.arbitration_id >> dbc.FUNCTION_SHIFT, "unknown")
+        name = self._names.get(code, "unknown")
         self.bus.by_message[name] = self.bus.by_message.get(name, 0) + 1
         if self._writer is not None:
-            self._writer.on_message_received(on_wire)
-        code = frame.arbitration_id >> dbc.FUNCTION_SHIFT
+            self._writer.on_message_received(frame)
         for index, node in enumerate(self.nodes):
             if index != sender and code in self._accepts[index] and now < self._dies_at[index]:
-                node.handle(on_wire)
+                node.handle(frame)
                 self._collect(index)
         self._push(now, _ARBITRATE, -1)  # the next frame: once this instant has queued its own
 
