@@ -31,7 +31,10 @@ pytestmark = pytest.mark.socketcan
 PROJECT = Path(__file__).resolve().parents[2]
 SCALE = 0.25  # node seconds per wall second
 TICKS_PER_RAD = 4096 / (2 * math.pi)
-PUSH, KILL, DURATION = 6.0, 7.6, 11.0  # joystick clock, s: stick ahead, process killed; each node's run
+# joystick clock, s: stick ahead, process killed; each node's run. Three seconds ahead leave
+# the drive's 1 m/s² ramp (1.2 s with its jerk limit) done well before the kill even when the
+# slow guest makes it miss deadlines (each missed run delays the ramp).
+PUSH, KILL, DURATION = 6.0, 9.0, 13.0
 SCENARIO = f"""
 description: joystick_drive's chair and hallway, a neutral lead-in for slow starts, then ahead
 seed: 1
@@ -140,4 +143,4 @@ def test_launch_on_vcan0_drives_as_commanded_and_stops_when_the_joystick_dies(vc
     chair = summaries["plant"]["chair"]
     report(f"launch on vcan0: joystick killed, chair stopped at x {chair['x']} m, y {chair['y']} m "
            f"after {KILL - PUSH:.1f} s at 1 m/s")
-    assert 1.0 < chair["x"] < 3.5 and abs(chair["y"]) < 0.2  # about 1.6 m ahead, then braked
+    assert 1.8 < chair["x"] < 4.0 and abs(chair["y"]) < 0.2  # about 2.6 m ahead, then braked
