@@ -122,3 +122,18 @@ def test_a_node_that_falls_behind_counts_its_missed_deadlines():
     node.run_due()
     assert 95 <= node.stats.missed_deadlines <= 120
     assert node.stats.max_lateness == pytest.approx(0.99, abs=0.01)
+
+
+def test_a_task_that_catches_up_makes_up_its_missed_runs_within_its_limit():
+    clock = [0.0]
+    node = ManualDrive("drive", 1, RunContext(lambda: clock[0]))
+    steps = []
+    node.every(0.01, lambda: steps.append(clock[0]), "physics", catch_up=0.5)
+    node.start()
+    node.run_due()
+    clock[0] = 0.3  # 30 runs late: all made up
+    node.run_due()
+    assert len(steps) == 31
+    clock[0] = 2.0  # 170 runs late: the last half second (50) made up, the rest skipped
+    node.run_due()
+    assert 50 <= len(steps) - 31 <= 52

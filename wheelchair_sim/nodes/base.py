@@ -62,12 +62,18 @@ class RunContext:
 
 @dataclass
 class Task:
-    """A periodic task: ``action`` runs at ``start + k·period`` on the node's clock."""
+    """A periodic task: ``action`` runs at ``start + k·period`` on the node's clock.
+
+    A node that falls behind (a stalled process, a slow machine) skips the runs it missed, or,
+    up to ``catch_up`` seconds of them, makes them up in a burst: a physics step must not be
+    skipped, a stale heartbeat or command should be.
+    """
 
     name: str
     period: float
     action: Callable[[], None]
     start: float
+    catch_up: float = 0.0
     runs: int = 0
 
     @property
@@ -138,11 +144,12 @@ class Node:
     # -- what subclasses use -----------------------------------------------------------------
 
     def every(self, period: float, action: Callable[[], None], name: str | None = None,
-              phase: float = 0.0) -> Task:
-        """Run ``action`` every ``period`` seconds, first at ``now + phase``."""
+              phase: float = 0.0, catch_up: float = 0.0) -> Task:
+        """Run ``action`` every ``period`` seconds, first at ``now + phase``; runs missed by
+        up to ``catch_up`` seconds are made up (see :class:`Task`), older ones skipped."""
         if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
             raise ValueError(f"node {self.name!r}: task period must be a positive number, not {period!r}")
-        task = Task(name or action.__name__, float(period), action, self.clock() + phase)
+        task = Task(name or action.__name__, float(period), action, self.clock() + phase, catch_up)
         self._tasks.append(task)
         heapq.heappush(self._due, (task.next_due, len(self._tasks), task))
         return task
@@ -213,8 +220,9 @@ class Node:
             if late > self.stats.max_lateness:
                 self.stats.max_lateness = late
             task.runs += 1
-            if task.next_due <= now - task.period:  # far behind (a stalled process): skip ahead
-                skip_to = math.floor((now - task.start) / task.period) + 1
+            if task.next_due <= now - task.catch_up - task.period:
+                # too far behind to make up: skip to at most ``catch_up`` of backlog
+                skip_to = math.floor((now - task.catch_up - task.start) / task.period) + 1
                 self.stats.missed_deadlines += skip_to - task.runs
                 task.runs = skip_to
             heapq.heappush(due, (task.next_due, order, task))

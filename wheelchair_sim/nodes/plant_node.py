@@ -64,7 +64,9 @@ class PlantNode(Node):
         self.rejected_set_points = 0
         self._commanded = False  # a WHEEL_CMD is in force
         catalog = dbc.default_catalog()
-        self.every(self.plant.dt, self.plant.step, "physics")
+        # physics runs are made up when the node falls behind (up to half a second): skipped
+        # steps would slow the chair's world down against the bus's clock
+        self.every(self.plant.dt, self.plant.step, "physics", catch_up=0.5)
         self.every(catalog.by_name["WHEEL_ODOM"].cycle_time, self._send_odometry, "odometry")
         self.every(catalog.by_name["IMU"].cycle_time, self._send_imu, "imu")
         self.every(1.0 / self.config.truth_rate_hz, self._record_truth, "truth")
