@@ -7,7 +7,7 @@ import pytest
 
 from navigation_support import closed_loop, decoded, travelled_after, truth, wheel_commands
 from wheelchair_sim.navigation.deliberative import WaypointPath
-from wheelchair_sim.protocol.messages import Failsafe, FailsafeCause
+from wheelchair_sim.protocol.messages import DriveMode, Failsafe, FailsafeCause
 from wheelchair_sim.runtime.lockstep import run_scenario
 from wheelchair_sim.runtime.metrics import metrics
 from wheelchair_sim.runtime.scenario import load_scenario
@@ -88,6 +88,7 @@ def test_a_cut_joystick_brakes_within_100_ms_stands_within_80_cm_and_waits_for_n
     status = [m for t, m in decoded(result.log_path, "STATUS") if last_frame < t < 9.0]
     assert status and all(m.failsafe_cause is FailsafeCause.JOYSTICK_LINK for m in status[1:])
     assert status[-1].failsafe is Failsafe.STOPPED
+    assert all(m.mode is DriveMode.HUMAN and m.r_a == pytest.approx(1e6) for m in status)
 
 
 def test_estop_stops_the_chair_within_the_emergency_distance(tmp_path):

@@ -259,7 +259,8 @@ def parser() -> argparse.ArgumentParser:
 
     node = commands.add_parser("node", help="run one node of a scenario on a real bus, wall clock")
     node.add_argument("name", help="the node's name in the scenario")
-    node.add_argument("--scenario", required=True, help="scenario file or shipped name")
+    node.add_argument("--scenario", default=DEFAULT_SCENARIO,
+                      help=f"scenario file or shipped name (default: {DEFAULT_SCENARIO})")
     node.add_argument("--bus", help="bus profile name or file (default: python-can's "
                       "configuration, else virtual); CAN_INTERFACE/CAN_CHANNEL/CAN_BITRATE win")
     node.add_argument("--duration", type=float, help="stop after this many seconds")
