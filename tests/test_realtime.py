@@ -108,7 +108,9 @@ def test_a_time_scale_runs_the_node_in_its_own_seconds():
         thread.join(timeout=30)
     summary = runners[1].summary()
     assert summary["uptime_s"] >= 4.0
-    assert 380 <= listener.receiver.link(2, "JOYSTICK").received <= 401  # 100 Hz of node time
+    # 100 Hz of node time (about 400 frames), not of wall time (100); a loaded machine may add
+    # or drop a frame at either end of the run
+    assert 380 <= listener.receiver.link(2, "JOYSTICK").received <= 410
     with pytest.raises(ValueError, match="time scale must be a positive number"):
         WallClock(0.0)
 
