@@ -71,21 +71,29 @@ def test_the_acceptance_filter_is_the_nodes_subscriptions():
     assert all(f["can_mask"] == 0x780 for f in filters)
 
 
-def test_a_node_on_the_virtual_bus_talks_to_another_process_worth_of_node():
-    """Two runners on python-can's virtual bus (threads here, processes in test_launch)."""
+def run_together(nodes, channel: str, duration: float) -> list[RealTimeRunner]:
+    """Each node in a runner of its own, in threads, on one python-can virtual bus."""
     import threading
 
-    channel = "test_realtime_virtual"
-    stick = ScriptedJoystick("joystick", 2, RunContext(WallClock()),
-                             ScriptedJoystickConfig(script=({"t": 0.0, "forward": 0},)))
-    drive = drive_node()
-    runners = [RealTimeRunner(node, lambda: can.Bus(interface="virtual", channel=channel), duration=1.5)
-               for node in (stick, drive)]
+    runners = [RealTimeRunner(node, lambda: can.Bus(interface="virtual", channel=channel),
+                              duration=duration) for node in nodes]
     threads = [threading.Thread(target=runner.run) for runner in runners]
     for thread in threads:
         thread.start()
     for thread in threads:
         thread.join(timeout=30)
+    return runners
+
+
+def neutral_stick(clock) -> ScriptedJoystick:
+    return ScriptedJoystick("joystick", 2, RunContext(clock),
+                            ScriptedJoystickConfig(script=({"t": 0.0, "forward": 0},)))
+
+
+def test_a_node_on_the_virtual_bus_talks_to_another_process_worth_of_node():
+    """Two runners on python-can's virtual bus (threads here, processes in test_launch)."""
+    drive = drive_node()
+    run_together([neutral_stick(WallClock()), drive], "test_realtime_virtual", 1.5)
     link = drive.receiver.link(2, "JOYSTICK")
     assert link.received > 100 and link.lost == 0
     assert "ready: joystick at neutral" in [event.text for event in drive.stats.events]
@@ -93,19 +101,8 @@ def test_a_node_on_the_virtual_bus_talks_to_another_process_worth_of_node():
 
 def test_a_time_scale_runs_the_node_in_its_own_seconds():
     """At scale 4 a node lives four of its seconds per wall second; its periods hold in its time."""
-    import threading
-
-    channel = "test_realtime_scaled"
-    stick = ScriptedJoystick("joystick", 2, RunContext(WallClock(4.0)),
-                             ScriptedJoystickConfig(script=({"t": 0.0, "forward": 0},)))
     listener = ManualDrive("drive", 1, RunContext(WallClock(4.0)))
-    runners = [RealTimeRunner(node, lambda: can.Bus(interface="virtual", channel=channel), duration=4.0)
-               for node in (listener, stick)]
-    threads = [threading.Thread(target=runner.run) for runner in runners]
-    for thread in threads:
-        thread.start()
-    for thread in threads:
-        thread.join(timeout=30)
+    runners = run_together([listener, neutral_stick(WallClock(4.0))], "test_realtime_scaled", 4.0)
     summary = runners[1].summary()
     assert summary["uptime_s"] >= 4.0
     # 100 Hz of node time (about 400 frames), not of wall time (100); a loaded machine may add
