@@ -96,11 +96,10 @@ def _drive(args: argparse.Namespace) -> int:
         return 1 if touched else 0
 
 
-def _print_run(result, out_dir: Path) -> bool:
-    """Print what a run did; True if the chair touched an obstacle."""
+def _print_run(result, report: dict, out_dir: Path) -> None:
+    """Print what a run did: per node, then the chair from the run's metrics."""
     summary = result.summary()
     bus = summary["bus"]
-    hit = False
     print(f"{result.scenario.name}: {result.duration:.1f} s simulated in {result.wall_time:.1f} s "
           f"({result.duration / max(result.wall_time, 1e-9):.1f}× real time); "
           f"{bus['frames']} frames, bus load {100 * bus['load']:.1f} %")
@@ -111,20 +110,13 @@ def _print_run(result, out_dir: Path) -> bool:
               + (f", handler errors {node['handler_errors']}" if node["handler_errors"] else ""))
         for event in node["events"]:
             print(f"    {event}")
-    for name, node in result.nodes.items():
-        samples = getattr(node, "truth", None)
-        if samples:
-            end = samples[-1].truth
-            path = sum(math.dist((a.truth.x, a.truth.y), (b.truth.x, b.truth.y))
-                       for a, b in zip(samples, samples[1:]))
-            touched = sorted({name for sample in samples for name in sample.touching})
-            print(f"  chair: drove {path:.2f} m, ends at x {end.x:.2f} m, y {end.y:.2f} m, "
-                  f"θ {math.degrees(end.theta):.1f}°; closest approach "
-                  f"{min(s.min_clearance for s in samples):.2f} m; "
-                  + (f"CONTACT with {', '.join(touched)}" if touched else "no contact"))
-            hit = hit or bool(touched)
+    if "final_pose" in report:
+        end, touched = report["final_pose"], report["collided_with"]
+        print(f"  chair: drove {report['path_length_m']:.2f} m, ends at x {end['x']:.2f} m, "
+              f"y {end['y']:.2f} m, θ {math.degrees(end['theta']):.1f}°; closest approach "
+              f"{report['min_clearance_m']:.2f} m; "
+              + (f"CONTACT with {', '.join(touched)}" if touched else "no contact"))
     print(f"  log: {result.log_path}; summary: {out_dir / 'summary.json'}")
-    return hit
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -145,8 +137,8 @@ def _report(result, out_dir: Path) -> int:
     """Print the run, write metrics.json, print the verdict; the exit status."""
     from .runtime.metrics import metrics, verdict
 
-    _print_run(result, out_dir)
     report = metrics(result)
+    _print_run(result, report, out_dir)
     (out_dir / "metrics.json").write_text(json.dumps(report, indent=2) + "\n")
     outcome = verdict(report)
     print(f"  metrics: {out_dir / 'metrics.json'}")

@@ -336,11 +336,10 @@ class Plant:
         100 Hz encoder read on a 240 Hz physics clock is a read at its own instant, not at the
         step before it (which would make its intervals 8.3 and 12.5 ms instead of 10)."""
         ticks = self.config.encoder.ticks_per_rev
-        angles = self.wheel_angles()
-        if at is not None and at > self.time:
-            ahead = min(at - self.time, self.dt)
-            angles = tuple(angle + speed * ahead for angle, speed in zip(angles, self.wheel_speeds()))
-        return tuple(encoder_ticks(angle, ticks) for angle in angles)
+        ahead = min(at - self.time, self.dt) if at is not None and at > self.time else 0.0
+        states = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
+        return tuple(encoder_ticks(state[0] - zero + state[1] * ahead, ticks)
+                     for state, zero in zip(states, self._encoder_zero))
 
     def imu_sample(self) -> ImuSample:
         """The IMU reading: the mean over the steps since the last call, with noise and bias."""

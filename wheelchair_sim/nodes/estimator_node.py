@@ -58,6 +58,7 @@ class EstimatorNode(Node):
         self.sensor_id = self.config.odometry_node_id
         self.fixes = PosePairing()
         self.published = 0
+        self._odometry_period = dbc.default_catalog().by_name["WHEEL_ODOM"].cycle_time
         self._stale: tuple[str, ...] = ()
         self.every(dbc.default_catalog().by_name["POSE"].cycle_time, self._publish, "pose")
 
@@ -84,8 +85,7 @@ class EstimatorNode(Node):
         fresh an update belongs to the last odometry instant (a fix is then at most one
         odometry period old, 8 mm at 0.8 m/s against its ±2 cm); only without odometry does the
         filter move on to the arrival time by itself."""
-        period = dbc.default_catalog().by_name["WHEEL_ODOM"].cycle_time
-        return self.filter.time if now - self.filter.time <= period else now
+        return self.filter.time if now - self.filter.time <= self._odometry_period else now
 
     def _publish(self) -> None:
         now = self.clock()

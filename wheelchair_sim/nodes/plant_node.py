@@ -61,8 +61,7 @@ class PlantNode(Node):
         plant_config = self.config.plant.model_copy(update={"seed": context.seed + node_id})
         self.plant = Plant(context.world, plant_config)
         self.truth: list[TruthSample] = []
-        self.rejected_set_points = 0
-        self._commanded = False  # a WHEEL_CMD is in force
+        self._commanders: set[int] = set()  # nodes whose WHEEL_CMD is in force
         catalog = dbc.default_catalog()
         # physics runs are made up when the node falls behind (up to half a second): skipped
         # steps would slow the chair's world down against the bus's clock
@@ -86,19 +85,15 @@ class PlantNode(Node):
         else:
             try:
                 self.plant.set_wheel_speeds(command.left, command.right)
-            except SetPointRejected:
-                self.rejected_set_points += 1
+            except SetPointRejected:  # counted by the motors; the set-points in force stay
                 return
-        self._commanded = True
+        self._commanders.add(received.node_id)
 
     def _watch_commands(self) -> None:
-        if not self._commanded:
-            return
-        links = [monitor for (_, message), monitor in self.receiver.links.items()
-                 if message == "WHEEL_CMD"]
-        if all(monitor.state is not LinkState.OK for monitor in links):
+        if self._commanders and all(self.receiver.link(node_id, "WHEEL_CMD").state is not LinkState.OK
+                                    for node_id in self._commanders):
             self.plant.stop()
-            self._commanded = False
+            self._commanders.clear()
             self.note("WHEEL_CMD stale: motors stopped")
 
     def _send_odometry(self) -> None:

@@ -171,6 +171,10 @@ class LockstepRun:
     def _collect(self, index: int) -> None:
         """Take a node's outbox onto its impaired link and the bus."""
         node = self.nodes[index]
+        if not self._impair:  # no impairments in this scenario: straight onto the bus
+            for frame in node.take_outbox():
+                self._offer(frame, index)
+            return
         for frame in node.take_outbox():
             link = self._impair.get((node.node_id, frame.arbitration_id >> dbc.FUNCTION_SHIFT))
             link = link or self._impair.get((node.node_id, None))
