@@ -20,6 +20,8 @@ from .scenario import LoadedScenario, load_scenario
 def replay(log: str | Path, only: list[str], scenario: str | Path | None = None,
            out_dir: str | Path | None = None, progress: bool = False) -> RunResult:
     log = Path(log)
+    if not log.is_file():
+        raise ConfigError(f"{log}: log file not found")
     if scenario is None:
         scenario = log.parent / "scenario.yaml"
         if not scenario.is_file():
