@@ -96,3 +96,18 @@ def test_a_loss_above_one_is_refused():
     with pytest.raises(ConfigError, match=r"s.yaml: impairments.0.loss: Input should be less than or equal to 1"):
         scenario_from_data({"duration": 1, "nodes": [{"name": "drive", "type": "manual_drive", "node_id": 1}],
                             "impairments": [{"sender": "drive", "loss": 1.5}]}, "s.yaml")
+
+
+def test_an_impairment_acts_only_between_its_start_and_end():
+    """A cable that dies at 1 s and comes back at 2 s: exactly the frames sent in between go."""
+    result, monitor, link = joystick_link({"loss": 1.0, "start": 1.0, "end": 2.0}, seconds=3)
+    assert link.counts.offered == 300
+    assert link.counts.lost == 100
+    assert monitor.max_gap == pytest.approx(1.01, abs=1e-6)  # the last frame before 1 s, the first at 2 s
+
+
+def test_an_impairment_ending_before_it_starts_is_refused():
+    with pytest.raises(ConfigError, match=r"impairments.0: .*end \(1.0 s\) must be after start \(2.0 s\)"):
+        scenario_from_data({"duration": 3, "nodes": [{"name": "drive", "type": "manual_drive", "node_id": 1}],
+                            "impairments": [{"sender": "drive", "loss": 1.0, "start": 2.0, "end": 1.0}]},
+                           "s.yaml")

@@ -62,6 +62,7 @@ class FailsafeCause(enum.IntEnum):
     ESTOP = 4
     NODE_OFFLINE = 5
     FAULT = 6
+    BLOCKED = 7  # wheels commanded, no motion measured (a stalled or blocked chair)
 
 
 class NodeType(enum.IntEnum):

@@ -17,6 +17,9 @@ and optionally one message of it.
   ``p_enter / (p_enter + p_exit)``.
 - ``corruption``: with this probability one data bit, chosen at random, is flipped.
 - ``duplication``: with this probability the frame is sent a second time right after.
+- ``start`` and ``end`` (s, the sender's clock): the impairment acts on frames sent from
+  ``start`` until before ``end`` only (default: the whole run), so ``loss: 1.0`` from a time
+  on is a sensor or cable that dies then (and comes back at ``end``).
 
 Every draw comes from the link's own generator, seeded from the run's seed and the link's
 position in the scenario, so one scenario and one seed give one bus log.
@@ -50,6 +53,18 @@ class Impairment(Strict):
     burst: BurstLoss | None = None
     corruption: Probability = 0.0
     duplication: Probability = 0.0
+    start: pydantic.NonNegativeFloat = pydantic.Field(0.0, description="s; acts from this time on")
+    end: pydantic.PositiveFloat | None = pydantic.Field(None, description="s; acts until before this time")
+
+    @pydantic.model_validator(mode="after")
+    def _end_after_start(self):
+        if self.end is not None and self.end <= self.start:
+            raise ValueError(f"end ({self.end} s) must be after start ({self.start} s)")
+        return self
+
+    def active(self, now: float) -> bool:
+        """Whether the impairment acts on a frame sent at ``now`` (s)."""
+        return self.start <= now and (self.end is None or now < self.end)
 
 
 @dataclass
@@ -80,6 +95,10 @@ class ImpairedLink:
         # one fixed set of draws per frame, whatever is configured, so changing one figure
         # leaves the other figures' random streams alone
         u_loss, u_burst, u_in_burst, u_corrupt, u_dup, bit_draw, delay_draw = rng.random(7)
+        if not imp.active(now):  # outside its window the link passes frames untouched, in order
+            leave = max(now, self._last_exit)
+            self._last_exit = leave
+            return [(leave, frame)]
         lost = u_loss < imp.loss
         if imp.burst is not None:
             b = imp.burst
