@@ -1,11 +1,18 @@
 """The real-time runner: a node on a python-can bus on the wall clock, reception supervised."""
+import logging
+import random
+import threading
+
 import can
 import pytest
+from can.interfaces.udp_multicast import UdpMulticastBus
+from can.interfaces.udp_multicast.utils import pack_message, unpack_message
 
 from wheelchair_sim.nodes.base import RunContext
 from wheelchair_sim.nodes.joystick_node import ScriptedJoystick, ScriptedJoystickConfig
 from wheelchair_sim.nodes.manual_drive import ManualDrive
 from wheelchair_sim.protocol import Transmitter
+from wheelchair_sim.protocol.bus import is_undecodable_frame
 from wheelchair_sim.protocol.messages import Joystick
 from wheelchair_sim.runtime.realtime import BusFailure, RealTimeRunner, WallClock, can_filters
 
@@ -136,3 +143,158 @@ def test_a_task_that_catches_up_makes_up_its_missed_runs_within_its_limit():
     clock[0] = 2.0  # 170 runs late: the last half second (50) made up, the rest skipped
     node.run_due()
     assert 50 <= len(steps) - 31 <= 52
+
+
+class Multicast:
+    """Stands in for python-can's multicast socket: hands out the datagrams given, then none."""
+
+    def __init__(self, datagrams: list[bytes]) -> None:
+        self.datagrams = list(datagrams)
+        self.drained = threading.Event()
+
+    def recv(self, timeout):
+        if not self.datagrams:
+            self.drained.set()
+            self.drained.wait(timeout)  # nothing more will come: block as a quiet socket does
+            return None
+        return self.datagrams.pop(0), ("192.0.2.7", 43113), 0.0
+
+    def shutdown(self):
+        pass
+
+
+class UdpBusOverDatagrams(can.BusABC):
+    """python-can's own udp_multicast reception (``UdpMulticastBus._recv_internal``, where it
+    raises on a datagram that does not unpack) over :class:`Multicast` instead of a socket."""
+
+    def __init__(self, multicast: Multicast, channel="udp-test", **kwargs):
+        super().__init__(channel=channel, **kwargs)
+        self._multicast = multicast
+        self._can_protocol = can.CanProtocol.CAN_20
+        self.channel_info = "udp-test"
+
+    _recv_internal = UdpMulticastBus._recv_internal
+
+    def send(self, msg, timeout=None):
+        pass
+
+
+def run_until_drained(runner: RealTimeRunner, multicast: Multicast) -> dict:
+    summaries = []
+    thread = threading.Thread(target=lambda: summaries.append(runner.run()))
+    thread.start()
+    assert multicast.drained.wait(timeout=60)
+    while not runner._inbox.frames.empty():  # the node's loop takes what the Notifier queued
+        thread.join(timeout=0.01)
+    runner.stop()
+    thread.join(timeout=30)
+    assert summaries, "the runner did not end"
+    return summaries[0]
+
+
+def test_garbage_datagrams_are_rejected_frames_and_reception_goes_straight_on(caplog):
+    stick = Transmitter(2)
+    noise = random.Random(4)
+    garbage = [bytes(noise.randrange(256) for _ in range(noise.randrange(1, 64))) for _ in range(3000)]
+    garbage += [b"", b"\x80", b"\xde\xad\xbe\xef" * 16]  # empty, an empty map, a bad opcode
+    good = [pack_message(stick.encode(Joystick(0, 0))) for _ in range(len(garbage))]
+    datagrams = [d for pair in zip(garbage, good) for d in pair]  # garbage between every good frame
+    multicast = Multicast(datagrams)
+    node = drive_node()
+    caplog.set_level(logging.WARNING, logger="wheelchair_sim.runtime.realtime")
+    runner = RealTimeRunner(node, lambda: UdpBusOverDatagrams(multicast), warn_interval=3600)
+    summary = run_until_drained(runner, multicast)
+    undecodable = [d for d in garbage if not unpacks(d)]
+    assert len(undecodable) > 2900  # nearly all random bytes are no packed frame
+    assert summary["rejected"] == {"UNDECODABLE": len(undecodable)}
+    assert summary["reception_errors"] == 0 and summary["bus_reopens"] == 0  # the bus is fine
+    assert node.receiver.link(2, "JOYSTICK").received == len(good)  # every good frame got through
+    warnings = [r.getMessage() for r in caplog.records if "no CAN frame" in r.getMessage()]
+    assert len(warnings) == 1 and "could not unpack received message" in warnings[0]
+
+
+def unpacks(datagram: bytes) -> bool:
+    try:
+        unpack_message(datagram, check=True)
+    except Exception:
+        return False
+    return True
+
+
+def test_a_real_bus_failure_is_not_taken_for_garbage():
+    error = can.CanOperationError("Failed to wait for IP/UDP socket: [Errno 9] Bad file descriptor")
+    assert not is_undecodable_frame(error)
+    assert not is_undecodable_frame(can.CanOperationError("could not unpack received message"))  # no cause
+    try:
+        UdpBusOverDatagrams(Multicast([b"\xc1"])).recv(0)
+    except can.CanOperationError as raised:
+        assert is_undecodable_frame(raised)
+    else:
+        pytest.fail("python-can no longer raises on an undecodable datagram: see protocol/bus.py")
+
+
+def test_reopens_decay_so_a_bus_that_hiccups_now_and_then_lives_on():
+    wall = [0.0]
+    runner = RealTimeRunner(drive_node(), lambda: BrokenBus(failing=0), max_reopens=3,
+                            reopen_window=60.0, monotonic=lambda: wall[0])
+    runner._connect()
+    try:
+        for hiccup in range(10):  # a failing second every 30 s: never 3 reopens within 60 s
+            wall[0] += 30.0
+            runner.stats.error_times = [wall[0]] * runner.max_bus_errors
+            runner._supervise()
+        assert runner.stats.reopens == 10
+        with pytest.raises(BusFailure, match=r"gave up after 3 reopens in 60 s"):
+            for burst in range(3):  # but three failing seconds in a row
+                wall[0] += 1.0
+                runner.stats.error_times = [wall[0]] * runner.max_bus_errors
+                runner._supervise()
+    finally:
+        runner._disconnect()
+
+
+def test_frames_the_node_rejects_are_warned_of_while_running_by_reason_and_sender(caplog):
+    stick = Transmitter(2)
+    corrupt = []
+    for _ in range(200):
+        frame = stick.encode(Joystick(100, 0))
+        frame.data[1] ^= 0x40  # a flipped bit: the CRC no longer matches
+        corrupt.append(pack_message(frame))
+    multicast = Multicast(corrupt)
+    wall = [0.0]
+    caplog.set_level(logging.WARNING, logger="wheelchair_sim.runtime.realtime")
+    runner = RealTimeRunner(drive_node(), lambda: UdpBusOverDatagrams(multicast), warn_interval=5.0,
+                            monotonic=lambda: wall[0])
+    summary = run_until_drained(runner, multicast)
+    assert summary["rejected"] == {"BAD_CRC": 200}
+    warnings = [r.getMessage() for r in caplog.records if "rejecting" in r.getMessage()]
+    assert len(warnings) == 1  # the wall clock stood still: one warning, the rest counted
+    assert "drive: rejecting JOYSTICK frames from node 2 (0x182): BAD_CRC" in warnings[0]
+    wall[0] += 6.0
+    frame = stick.encode(Joystick(100, 0))
+    frame.data[1] ^= 0x40
+    runner._warn_of_rejection(runner.node.handle(frame))
+    later = [r.getMessage() for r in caplog.records if "rejecting" in r.getMessage()][1:]
+    assert len(later) == 1 and "200 since the last warning, 201 BAD_CRC in all" in later[0]
+
+
+def test_a_host_too_slow_for_the_node_is_told_to_slow_the_time_scale(caplog):
+    wall = [0.0]
+    node = ManualDrive("drive", 1, RunContext(WallClock(0.5)))
+    runner = RealTimeRunner(node, lambda: BrokenBus(failing=0), monotonic=lambda: wall[0])
+    caplog.set_level(logging.WARNING, logger="wheelchair_sim.runtime.realtime")
+    runner._watch()
+    wall[0] += 1.0
+    node.stats.missed_deadlines += 2  # a hiccup: no warning
+    runner._watch()
+    assert runner.stats.slow_host_warnings == 0
+    wall[0] += 1.0
+    node.stats.missed_deadlines += 40
+    node.stats.max_lateness = 0.12
+    runner._watch()
+    assert runner.stats.slow_host_warnings == 1
+    warning = [r.getMessage() for r in caplog.records if "too slow" in r.getMessage()]
+    assert warning == ["drive: this host is too slow for the node: 40 task runs missed in the last 1.0 s, "
+                       "worst 120 ms late; its peers' watchdogs may trip and brake the chair: run every "
+                       "node slower, e.g. --time-scale 0.25"]
+    assert runner.summary()["slow_host_warnings"] == 1

@@ -10,7 +10,12 @@ order (first wins):
    the profile's interface options are dropped;
 2. the profile named by the caller (a scenario or the command line);
 3. with no profile named, python-can's configuration files (``~/.canrc``, ``can.ini``, ...);
-4. the ``virtual`` profile.
+4. the ``virtual`` profile (for one process), or the caller's ``default`` (``launch``, whose
+   nodes are processes, falls back to ``udp_multicast``).
+
+A datagram on ``udp_multicast`` that does not unpack into a CAN frame (garbage from another
+program on the group) makes python-can's reception raise; :func:`is_undecodable_frame` tells
+that rejected frame apart from a failing bus.
 
 The bus is classic CAN (no FD): the protocol's frames are 8 bytes.
 """
@@ -29,6 +34,12 @@ from ..resources import config_path
 
 PROFILE_FOLDER = "bus"
 DEFAULT_PROFILE = "virtual"
+#: the fallback of ``launch``: its nodes are processes, and python-can's virtual bus is in-process
+DEFAULT_PROCESS_PROFILE = "udp_multicast"
+#: what python-can's udp_multicast reception raises (can/interfaces/udp_multicast/bus.py,
+#: ``UdpMulticastBus._recv_internal``) when a datagram does not unpack into a frame; the
+#: datagram is consumed by then, so the next reception goes on with the next one
+_UNDECODABLE_DATAGRAM = "could not unpack received message"
 Scalar = str | int | float | bool
 
 
@@ -99,18 +110,40 @@ def _environment(context: str | None) -> dict[str, Any]:
     return found
 
 
-def resolve(profile: BusProfile | str | Path | None = None, context: str | None = None) -> dict[str, Any]:
-    """The keyword arguments ``open_bus`` passes to ``can.Bus`` (see the module docstring)."""
+def is_undecodable_frame(error: BaseException) -> bool:
+    """Whether a reception error is one bad datagram (a rejected frame), not a failing bus.
+
+    python-can's udp_multicast raises ``CanOperationError("could not unpack received
+    message")`` from the unpacking error for a datagram that is not a packed CAN frame; every
+    other reception error (the socket gone, the interface down) is the bus's."""
+    return (isinstance(error, can.CanOperationError) and error.__cause__ is not None
+            and str(error).startswith(_UNDECODABLE_DATAGRAM))
+
+
+def configured_by_python_can(context: str | None = None) -> bool:
+    """Whether python-can's own settings (``CAN_INTERFACE``, ``CAN_CONFIG``, ``~/.canrc``,
+    ``can.ini``, ...) name an interface, so that ``resolve(None)`` uses them."""
+    try:
+        return bool(can.util.load_config(context=context).get("interface"))
+    except can.CanInterfaceNotImplementedError:
+        return False
+
+
+def resolve(profile: BusProfile | str | Path | None = None, context: str | None = None,
+            default: str = DEFAULT_PROFILE) -> dict[str, Any]:
+    """The keyword arguments ``open_bus`` passes to ``can.Bus`` (see the module docstring);
+    ``default``: the profile used when neither the caller nor python-can's settings name one."""
     if isinstance(profile, (str, Path)):
         profile = load_profile(profile)
     environment = _environment(context)
     if profile is None:
         try:
             return dict(can.util.load_config(context=context))
-        except can.CanInterfaceNotImplementedError:
+        except can.CanInterfaceNotImplementedError as error:
             if environment.get("interface"):
-                raise
-            profile = load_profile(DEFAULT_PROFILE)
+                raise config.ConfigError(f"CAN_INTERFACE / CAN_CONFIG: {error}; known: "
+                                         f"{', '.join(sorted(can.VALID_INTERFACES))}") from None
+            profile = load_profile(default)
     kwargs = profile.bus_kwargs()
     if environment.get("interface") not in (None, profile.interface):
         kwargs = {"interface": environment["interface"], "receive_own_messages": profile.receive_own_messages}

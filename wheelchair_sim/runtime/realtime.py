@@ -7,12 +7,22 @@ to a python-can bus (``vcan0``, ``can0``, a PCAN adapter, ``udp_multicast``: see
 on SocketCAN the kernel drops what the node does not want.
 
 Reception is python-can's ``Notifier`` thread feeding a queue. That thread ends, or spins, on
-a bus exception, so it is supervised: every reception error is counted; after
-``max_bus_errors`` within a second the bus is closed and opened again, up to
-``max_reopens`` times, and then the runner fails loudly with :class:`BusFailure` (exit status
-3 of the command). A frame that cannot be sent (``ENOBUFS`` on a full SocketCAN queue, a bus
-error) is counted and dropped, and sending pauses briefly (a growing back-off) before the
-next try; the node goes on.
+a bus exception, so it is supervised. A datagram on ``udp_multicast`` that does not unpack
+into a CAN frame is a rejected frame, not a failing bus (see
+:func:`~wheelchair_sim.protocol.bus.is_undecodable_frame`): it is counted under
+``UNDECODABLE`` among the summary's rejections, warned of (rate-limited), and reception goes
+straight on. Every other reception error is the bus's: after ``max_bus_errors`` within a
+second the bus is closed and opened again; a reopen budget of ``max_reopens`` per
+``reopen_window`` seconds lets a bus that hiccups now and then live for ever, while one that
+keeps failing makes the runner fail loudly with :class:`BusFailure` (exit status 3 of the
+command). A frame that cannot be sent (``ENOBUFS`` on a full SocketCAN queue, a bus error) is
+counted and dropped, and sending pauses briefly (a growing back-off) before the next try; the
+node goes on.
+
+While it runs, the runner warns (on the log, rate-limited) of frames its node rejects, naming
+the reason and the sender, and of a host too slow for the node's periods (missed deadlines,
+lateness), pointing at ``--time-scale``. Once the bus is open and the node started it logs
+:data:`READY_MARK`, which ``launch`` waits for.
 
 The runner stops cleanly on SIGINT or SIGTERM, or after ``duration`` seconds, and then prints
 one line of JSON: the node's counters and link statistics (and, for the plant, where the
@@ -24,6 +34,7 @@ import json
 import logging
 import queue
 import signal
+import sys
 import threading
 import time
 from collections.abc import Callable
@@ -33,9 +44,19 @@ import can
 
 from ..nodes.base import Node
 from ..protocol import dbc
-from ..protocol.bus import BusError, open_bus
+from ..protocol.bus import BusError, is_undecodable_frame, open_bus
+from ..protocol.link import Rejected
 
 log = logging.getLogger(__name__)
+
+#: logged once the node is on the bus and started (``launch`` reads it from each node's log)
+READY_MARK = "on the bus and running"
+#: the ``UNDECODABLE`` count of a summary's ``rejected``: datagrams that are no CAN frame
+UNDECODABLE = "UNDECODABLE"
+#: a node this far behind its due time (s, node time) or missing this many runs in a window
+#: has a host too slow for it: half the tightest watchdog (JOYSTICK's 50 ms, configs/protocol.yaml)
+SLOW_LATENESS = 0.025
+SLOW_MISSED_PER_WINDOW = 5
 
 
 class WallClock:
@@ -63,31 +84,63 @@ class BusFailure(RuntimeError):
 @dataclass
 class ReceptionStats:
     frames: int = 0
-    errors: int = 0
+    errors: int = 0  # the bus's own reception errors (not undecodable datagrams)
+    undecodable: int = 0  # datagrams that did not unpack into a CAN frame: rejected, dropped
     reopens: int = 0
     send_errors: int = 0  # frames not sent
     send_backoffs: int = 0  # times sending paused after a failed send
+    slow_host_warnings: int = 0
     last_error: str = ""
-    error_times: list[float] = field(default_factory=list)
+    last_undecodable: str = ""
+    error_times: list[float] = field(default_factory=list)  # monotonic s, of the last second
+    reopen_times: list[float] = field(default_factory=list)  # monotonic s, within the window
 
 
 class _Inbox(can.Listener):
     """Notifier → queue; reception errors counted, never raised in the Notifier's thread."""
 
-    def __init__(self, stats: ReceptionStats) -> None:
+    def __init__(self, stats: ReceptionStats, monotonic: Callable[[], float]) -> None:
         self.frames: queue.SimpleQueue[can.Message] = queue.SimpleQueue()
         self.stats = stats
+        self._monotonic = monotonic
         self._lock = threading.Lock()
 
     def on_message_received(self, msg: can.Message) -> None:
         self.frames.put(msg)
 
     def on_error(self, exc: Exception) -> None:
+        if is_undecodable_frame(exc):  # one bad datagram: counted as a rejected frame, no pause
+            with self._lock:
+                self.stats.undecodable += 1
+                self.stats.last_undecodable = f"{exc}: {exc.__cause__!r}"[:200]
+            return
         with self._lock:
             self.stats.errors += 1
             self.stats.last_error = f"{type(exc).__name__}: {exc}"
-            self.stats.error_times.append(time.monotonic())
+            self.stats.error_times.append(self._monotonic())
         time.sleep(0.01)  # a dead bus raises at once on every recv: do not spin a core
+
+
+class _RateLimitedWarnings:
+    """Warns of each kind of trouble at once, then at most once per ``interval`` (s, wall
+    time) with the count since the last warning, so a flood neither floods the log nor hides."""
+
+    def __init__(self, interval: float = 5.0, monotonic: Callable[[], float] = time.monotonic) -> None:
+        self.interval = interval
+        self._monotonic = monotonic
+        self._last: dict[object, float] = {}
+        self._since: dict[object, int] = {}
+
+    def warn(self, key: object, text: Callable[[int], str]) -> bool:
+        """Count one of ``key``; log ``text(count since the last warning)`` when due."""
+        self._since[key] = self._since.get(key, 0) + 1
+        now = self._monotonic()
+        last = self._last.get(key)
+        if last is not None and now - last < self.interval:
+            return False
+        self._last[key] = now
+        log.warning("%s", text(self._since.pop(key)))
+        return True
 
 
 def can_filters(node: Node) -> list[dict]:
@@ -103,17 +156,24 @@ class RealTimeRunner:
 
     def __init__(self, node: Node, open_bus_: Callable[[], can.BusABC], *,
                  duration: float | None = None, max_bus_errors: int = 50,
-                 max_reopens: int = 3) -> None:
+                 max_reopens: int = 3, reopen_window: float = 60.0,
+                 warn_interval: float = 5.0, monotonic: Callable[[], float] = time.monotonic) -> None:
+        """``monotonic``: the wall clock of the reception supervision and the warnings (s)."""
         self.node = node
         self._open_bus = open_bus_
         self.duration = duration
         self.max_bus_errors = max_bus_errors
         self.max_reopens = max_reopens
+        self.reopen_window = reopen_window  # s of wall time
         self.stats = ReceptionStats()
+        self._monotonic = monotonic
+        self._warnings = _RateLimitedWarnings(warn_interval, monotonic)
+        self._undecodable_seen = 0
+        self._slow_window: tuple[float, int, float] | None = None  # (wall s, missed, lateness)
         self._stop = threading.Event()
         self.bus: can.BusABC | None = None
         self._notifier: can.Notifier | None = None
-        self._inbox = _Inbox(self.stats)
+        self._inbox = _Inbox(self.stats, monotonic)
         self._send_backoff = 0.0  # s of wall time; 0 while sends succeed
         self._send_resume = 0.0
 
@@ -138,24 +198,71 @@ class RealTimeRunner:
             self.bus = None
 
     def _supervise(self) -> None:
-        """Reopen the bus when reception keeps failing; give up loudly after max_reopens."""
-        now = time.monotonic()
+        """Reopen the bus when reception keeps failing; give up loudly once ``max_reopens``
+        reopens within ``reopen_window`` did not help."""
+        now = self._monotonic()
         recent = [t for t in self.stats.error_times if now - t < 1.0]
         self.stats.error_times = recent
         alive = self._notifier is not None and all(
             reader.is_alive() for reader in self._notifier._readers if isinstance(reader, threading.Thread))
         if len(recent) < self.max_bus_errors and alive:
             return
-        if self.stats.reopens >= self.max_reopens:
+        reopens = [t for t in self.stats.reopen_times if now - t < self.reopen_window]
+        self.stats.reopen_times = reopens
+        if len(reopens) >= self.max_reopens:
             raise BusFailure(f"{self.node.name}: the bus keeps failing ({self.stats.errors} reception "
                              f"errors, last: {self.stats.last_error}); gave up after "
-                             f"{self.stats.reopens} reopens")
+                             f"{len(reopens)} reopens in {self.reopen_window:g} s")
         self.stats.reopens += 1
-        log.warning("%s: reception failing (%s); reopening the bus (%d of %d)", self.node.name,
-                    self.stats.last_error or "receiver thread ended", self.stats.reopens, self.max_reopens)
+        self.stats.reopen_times.append(now)
+        log.warning("%s: reception failing (%s); reopening the bus (%d of %d in %g s)", self.node.name,
+                    self.stats.last_error or "receiver thread ended", len(reopens) + 1,
+                    self.max_reopens, self.reopen_window)
         self._disconnect()
         self.stats.error_times = []
-        self._connect()
+        try:
+            self._connect()
+        except BusError as error:
+            raise BusFailure(f"{self.node.name}: the bus failed and cannot be opened again: {error}") from None
+
+    def _warn_of_rejection(self, rejected: Rejected) -> None:
+        """A frame the node dropped: say so while running, per reason and sender, rate-limited."""
+        sender = f"node {rejected.node_id}" if rejected.node_id is not None else f"id 0x{rejected.can_id:03X}"
+        what = f"{rejected.message} " if rejected.message else ""
+        self._warnings.warn(("rejected", rejected.reason, rejected.node_id, rejected.message), lambda count: (
+            f"{self.node.name}: rejecting {what}frames from {sender} (0x{rejected.can_id:03X}): "
+            f"{rejected.reason.name}" + (f", {rejected.detail}" if rejected.detail else "")
+            + f"; {count} since the last warning, {self.node.receiver.rejections.get(rejected.reason, 0)} "
+            f"{rejected.reason.name} in all"))
+
+    def _watch(self) -> None:
+        """Undecodable datagrams and a host too slow for the node: warn, rate-limited."""
+        stats, node = self.stats, self.node
+        if stats.undecodable != self._undecodable_seen:
+            new, self._undecodable_seen = stats.undecodable - self._undecodable_seen, stats.undecodable
+            for _ in range(new):
+                self._warnings.warn(UNDECODABLE, lambda count: (
+                    f"{node.name}: rejecting datagrams that are no CAN frame ({stats.last_undecodable}); "
+                    f"{count} since the last warning, {stats.undecodable} in all; another program "
+                    f"sends to this bus's multicast group?"))
+        now = self._monotonic()
+        if self._slow_window is None:
+            self._slow_window = (now, node.stats.missed_deadlines, node.stats.max_lateness)
+            return
+        since, missed_then, lateness_then = self._slow_window
+        if now - since < 1.0:
+            return
+        self._slow_window = (now, node.stats.missed_deadlines, node.stats.max_lateness)
+        missed = node.stats.missed_deadlines - missed_then
+        late = node.stats.max_lateness > max(lateness_then, SLOW_LATENESS)
+        if missed >= SLOW_MISSED_PER_WINDOW or late:
+            scale = getattr(node.clock, "scale", 1.0)
+            if self._warnings.warn("slow host", lambda count: (
+                    f"{node.name}: this host is too slow for the node: {missed} task runs missed in the "
+                    f"last {now - since:.1f} s, worst {1000 * node.stats.max_lateness:.0f} ms late; its "
+                    f"peers' watchdogs may trip and brake the chair: run every node slower, e.g. "
+                    f"--time-scale {scale / 2:g}")):
+                stats.slow_host_warnings += 1
 
     def _send(self, frames: list[can.Message]) -> None:
         # A full transmit queue (ENOBUFS) frees up only as the bus drains it: hammering it
@@ -179,6 +286,7 @@ class RealTimeRunner:
         self._send_backoff = 0.0
 
     def run(self) -> dict:
+        """Open the bus (a :class:`BusError` if it cannot be), run the node, return the summary."""
         node, clock = self.node, self.node.clock
         self._connect()
         end = None if self.duration is None else clock() + self.duration
@@ -186,6 +294,8 @@ class RealTimeRunner:
         scale = getattr(clock, "scale", 1.0)  # node seconds per wall second
         try:
             node.start()
+            log.info("%s: node %d %s (%s)", node.name, node.node_id, READY_MARK,
+                     getattr(self.bus, "channel_info", "?"))
             while not self._stop.is_set() and (end is None or clock() < end):
                 wait = max(0.0, min((node.next_due() - clock()) / scale, 0.05))
                 try:
@@ -194,7 +304,8 @@ class RealTimeRunner:
                     frame = None
                 while frame is not None:
                     self.stats.frames += 1
-                    node.handle(frame)
+                    if isinstance(result := node.handle(frame), Rejected):
+                        self._warn_of_rejection(result)
                     try:
                         frame = frames.get_nowait()
                     except queue.Empty:
@@ -202,6 +313,7 @@ class RealTimeRunner:
                 node.run_due()
                 self._send(node.take_outbox())
                 self._supervise()
+                self._watch()
         finally:
             self._disconnect()
             node.close()
@@ -216,7 +328,9 @@ class RealTimeRunner:
             "max_lateness_s": round(node.stats.max_lateness, 4),
             "reception_errors": self.stats.errors, "bus_reopens": self.stats.reopens,
             "send_errors": self.stats.send_errors, "send_backoffs": self.stats.send_backoffs,
-            "rejected": {reason.name: count for reason, count in node.receiver.rejections.items()},
+            "rejected": {reason.name: count for reason, count in node.receiver.rejections.items()}
+            | ({UNDECODABLE: self.stats.undecodable} if self.stats.undecodable else {}),
+            "slow_host_warnings": self.stats.slow_host_warnings,
             "peers": {str(peer): state.value for peer, state in node.peers.states().items()},
             "links": node.link_summary(),
             "events": [f"{event.time:.3f} {event.text}" for event in node.stats.events],
@@ -230,7 +344,8 @@ class RealTimeRunner:
 
 def serve(node: Node, profile: str | None, duration: float | None = None) -> dict:
     """Run ``node`` on the bus ``profile`` until SIGINT/SIGTERM or ``duration`` (seconds of the
-    node's clock); print the summary as one line of JSON."""
+    node's clock); print the summary as one line of JSON (one write, so that processes sharing
+    a stdout cannot split it). A :class:`BusError` if the bus cannot be opened."""
     runner = RealTimeRunner(node, lambda: open_bus(profile), duration=duration)
     previous = {sig: signal.signal(sig, runner.stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
@@ -238,8 +353,10 @@ def serve(node: Node, profile: str | None, duration: float | None = None) -> dic
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    print(json.dumps(summary), flush=True)
+    sys.stdout.write(json.dumps(summary) + "\n")
+    sys.stdout.flush()
     return summary
 
 
-__all__ = ["BusError", "BusFailure", "RealTimeRunner", "WallClock", "can_filters", "serve"]
+__all__ = ["READY_MARK", "UNDECODABLE", "BusError", "BusFailure", "RealTimeRunner", "WallClock",
+           "can_filters", "serve"]
