@@ -82,17 +82,67 @@ def test_a_duplicated_frame_is_rejected_as_replayed():
     assert receiver.link(3, "IMU").rejected[Reason.REPLAYED] == 1 and receiver.link(3, "IMU").received == 1
 
 
-def test_a_jump_past_the_window_is_stale_then_the_link_resynchronises():
+def test_a_jump_that_the_links_age_explains_is_loss_not_a_replay():
+    """Three frames lost: the fourth comes 40 ms after the last good one, which explains a
+    step of 4 (it was "stale counter" with a fixed window of 3)."""
+    clock = ManualClock()
+    receiver = Receiver(clock, settings=ProtocolSettings(max_counter_jump=3))
+    frames = stream(30)
+    assert receiver.receive(frames[0]).accepted
+    clock.advance(0.04)
+    after_three_lost = receiver.receive(frames[4])
+    assert after_three_lost.accepted and after_three_lost.lost_before == 3
+    clock.advance(0.13)  # twelve more lost: still told apart by the counter
+    after_twelve = receiver.receive(frames[17])
+    assert after_twelve.accepted and after_twelve.lost_before == 12
+    link = receiver.link(3, "IMU")
+    assert (link.received, link.lost, link.resyncs, sum(link.rejected.values())) == (3, 15, 0, 0)
+
+
+def test_past_sixteen_periods_the_loss_is_estimated_from_the_age():
+    clock = ManualClock()
+    receiver = Receiver(clock)
+    frames = stream(60)
+    assert receiver.receive(frames[0]).accepted
+    clock.advance(0.40)  # 39 lost: the counter alone says 7, the age says 40 periods
+    result = receiver.receive(frames[40])
+    assert result.accepted and result.lost_before == 39
+
+
+def test_a_jump_the_age_does_not_explain_is_stale_and_costs_no_good_frame():
     clock = ManualClock()
     receiver = Receiver(clock, settings=ProtocolSettings(max_counter_jump=3))
     frames = stream(12)
     assert receiver.receive(frames[0]).accepted
-    clock.advance(0.05)
-    jumped = receiver.receive(frames[4])  # step 4 > 3
-    assert jumped.reason is Reason.STALE
-    assert receiver.receive(frames[5]).accepted  # counted from the jumped frame
+    clock.advance(0.01)
+    assert receiver.receive(frames[1]).accepted
+    stray = receiver.receive(frames[9])  # step 8 after 10 ms: not loss (a forgery, a stray old frame)
+    assert stray.reason is Reason.STALE and "its age explains" in stray.detail
+    clock.advance(0.01)
+    genuine = receiver.receive(frames[2])  # the reference did not move: the next good one passes
+    assert genuine.accepted and genuine.lost_before == 0
     link = receiver.link(3, "IMU")
-    assert (link.received, link.resyncs, link.rejected[Reason.STALE]) == (2, 1, 1)
+    assert (link.received, link.resyncs, link.rejected[Reason.STALE]) == (3, 0, 1)
+
+
+def test_two_out_of_window_frames_in_a_row_resynchronise_the_link():
+    """A sender restart: its counter starts again elsewhere; the second frame that follows the
+    first moves the reference, and the link goes on from there."""
+    clock = ManualClock()
+    receiver = Receiver(clock, settings=ProtocolSettings(resync_after=2))
+    frames = stream(12)
+    for frame in frames[:6]:
+        clock.advance(0.01)
+        assert receiver.receive(frame).accepted
+    clock.advance(0.01)
+    assert receiver.receive(frames[0]).reason is Reason.STALE  # counter 0 again, 10 ms on
+    clock.advance(0.01)
+    resync = receiver.receive(frames[1])
+    assert resync.accepted and resync.lost_before == 0
+    clock.advance(0.01)
+    assert receiver.receive(frames[2]).accepted
+    link = receiver.link(3, "IMU")
+    assert (link.resyncs, link.rejected[Reason.STALE]) == (1, 1)
 
 
 def test_after_a_lost_link_any_counter_starts_it_again():

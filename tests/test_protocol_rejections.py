@@ -73,13 +73,19 @@ def test_replayed_stale_and_bad_mac_are_counted_on_their_link():
     first = sender.encode(m.WheelCommand(1.0, 1.0))
     assert receiver.receive(first).accepted
     assert receiver.receive(first).reason is Reason.REPLAYED
-    for _ in range(5):
+    for _ in range(6):
         skipped = sender.encode(m.WheelCommand(1.0, 1.0))
-    assert receiver.receive(skipped).reason is Reason.STALE  # step 6 > max_counter_jump 3
-    forger.encode(m.WheelCommand(0.0, 0.0))  # the forger's counter lines up with the receiver's next
+    after_loss = receiver.receive(skipped)  # step 6: with a key the MAC over the freshness decides
+    assert after_loss.accepted and after_loss.lost_before == 5
+    for _ in range(7):
+        forger.encode(m.WheelCommand(0.0, 0.0))  # the forger's counter lines up with the receiver's next
     assert receiver.receive(forger.encode(m.WheelCommand(9.0, -9.0))).reason is Reason.BAD_MAC
+    clock.advance(2.0)  # two seconds, 200 frames lost: past the link's lost_after, wait for a sync
+    for _ in range(200):
+        late = sender.encode(m.WheelCommand(1.0, 1.0))
+    assert receiver.receive(late).reason is Reason.STALE
     link = receiver.link(1, "WHEEL_CMD")
-    assert link.received == 1
+    assert link.received == 2
     assert {reason: link.rejected[reason] for reason in (Reason.REPLAYED, Reason.STALE, Reason.BAD_MAC)} == {
         Reason.REPLAYED: 1, Reason.STALE: 1, Reason.BAD_MAC: 1}
 

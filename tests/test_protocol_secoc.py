@@ -95,9 +95,9 @@ def test_a_replayed_captured_frame_is_rejected_whenever_it_comes_back():
         result = receiver.receive(captured)
         assert not result.accepted
         reasons.append(result.reason)
-    # Behind by a multiple of 16 its counter repeats the last one (replayed); in the window its
-    # freshness is rebuilt as a newer value its MAC was not made for (bad MAC); else too far (stale).
-    assert set(reasons) == {Reason.BAD_MAC, Reason.STALE, Reason.REPLAYED}
+    # Behind by a multiple of 16 its counter repeats the last one (replayed); otherwise its
+    # freshness is rebuilt as a newer value its MAC was not made for (bad MAC).
+    assert set(reasons) == {Reason.BAD_MAC, Reason.REPLAYED}
 
 
 def test_a_sender_restart_is_survived_without_accepting_old_frames():

@@ -175,6 +175,10 @@ class _Link:
     last_counter: int | None = None  # unauthenticated links
     last_freshness: int | None = None  # authenticated links
     sync_floor: int | None = None  # a SECOC_SYNC moved the link here; the next frame is at or above it
+    # Unauthenticated links: out-of-window frames that follow each other (counter + 1 each);
+    # the reference moves to them only once ``resync_after`` have come in a row.
+    candidate: int | None = None
+    candidate_run: int = 0
 
 
 class Receiver:
@@ -187,6 +191,8 @@ class Receiver:
         self.settings = settings or ProtocolSettings()
         self._catalog = catalog or dbc.default_catalog()
         self._max_jump = self.settings.max_counter_jump
+        self._slack = self.settings.counter_slack_periods
+        self._resync_after = self.settings.resync_after
         self._latency = self.settings.latency_from_timestamps
         self._links: dict[tuple[int, int], _Link] = {}
         self.rejections: collections.Counter = collections.Counter()  # Reason -> count, all links
@@ -217,7 +223,8 @@ class Receiver:
         key = (node_id, spec.function_code)
         link = self._links.get(key)
         if link is None:
-            monitor = LinkMonitor(node_id, spec.name, self._clock, self.timeouts(spec), spec.cycle_time)
+            monitor = LinkMonitor(node_id, spec.name, self._clock, self.timeouts(spec), spec.cycle_time,
+                                  self.settings.bad_mac_alarm)
             link = self._links[key] = _Link(monitor)
         return link
 
@@ -228,7 +235,7 @@ class Receiver:
             return self._receive(frame)
         except Exception as error:  # a last guard: bad input is counted, never raised
             return self._reject(Reason.OUT_OF_RANGE, getattr(frame, "arbitration_id", -1), None, None,
-                                f"undecodable: {type(error).__name__}")
+                                detail=f"undecodable: {type(error).__name__}")
 
     def _receive(self, frame: can.Message) -> Received | Rejected:
         can_id = frame.arbitration_id
@@ -267,24 +274,59 @@ class Receiver:
         self.received += 1
         return Received(message, node_id, can_id, frame.timestamp, counter, lost)
 
+    def _window(self, spec: dbc.MessageSpec, link: _Link) -> int:
+        """The largest counter step the link's age explains as loss: frames the sender has
+        sent since the last good one if it kept its DBC period, plus ``counter_slack_periods``
+        for jitter; never below ``max_counter_jump``. Event messages (ESTOP, no period) have
+        no such clock: any step of the counter (1..15) is taken."""
+        if spec.cycle_time is None:
+            return 15
+        age = link.monitor.age or 0.0
+        age = min(age, link.monitor.timeouts.lost_after)
+        return max(self._max_jump, math.floor(age / spec.cycle_time + self._slack))
+
     def _check_counter(self, spec, can_id, node_id, link: _Link, counter: int) -> int | Rejected:
-        """Lost frames before this one, or the rejection (E2E profile 1 sequence check)."""
+        """Lost frames before this one, or the rejection (E2E profile 1 sequence check, with
+        the window widened by the link's age: a jump that the time since the last good frame
+        explains is loss, not a replay)."""
         last = link.last_counter
         if last is None or link.monitor.age is None or link.monitor.age >= link.monitor.timeouts.lost_after:
-            link.last_counter = counter  # first frame, or first after the link was lost
+            link.last_counter, link.candidate = counter, None  # first frame, or first after the link was lost
             return 0
         step = e2e.counter_delta(counter, last)
         if step == 0:
             return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, f"counter {counter} again")
-        if step > self._max_jump:
-            link.last_counter = counter  # take it as the new reference: the next frame is good
+        window = self._window(spec, link)
+        if step <= window:
+            link.last_counter, link.candidate = counter, None
+            if window < e2e.COUNTER_MODULUS:
+                return step - 1
+            # Past 15 frames the 4-bit counter wraps: the loss nearest the age is the estimate.
+            elapsed = link.monitor.age / spec.cycle_time
+            wraps = max(0, round((elapsed - step) / e2e.COUNTER_MODULUS))
+            return step - 1 + wraps * e2e.COUNTER_MODULUS
+        # Out of the window. One such frame (a forgery, a stray replay) must not cost the
+        # genuine next one, so the reference stays; only ``resync_after`` frames in a row that
+        # follow each other move it (a sender restart).
+        if link.candidate is not None and e2e.counter_delta(counter, link.candidate) == 1:
+            link.candidate_run += 1
+        else:
+            link.candidate_run = 1
+        link.candidate = counter
+        if link.candidate_run >= self._resync_after:
+            link.last_counter, link.candidate = counter, None
             link.monitor.record_resync()
-            return self._reject(Reason.STALE, can_id, node_id, spec, link, f"counter jumped by {step}")
-        link.last_counter = counter
-        return step - 1
+            return 0
+        return self._reject(Reason.STALE, can_id, node_id, spec, link,
+                            f"counter jumped by {step}, more than the {window} frames its age explains")
 
     def _check_freshness(self, spec, can_id, node_id, link: _Link, counter: int, bits: int) -> int | Rejected:
-        """Lost frames before this one, or the rejection (SecOC freshness and MAC check)."""
+        """Lost frames before this one, or the rejection (SecOC freshness and MAC check).
+
+        The MAC over the rebuilt freshness decides: every value with these low bits up to the
+        step the link's age explains is a candidate (one unless more than 15 frames went
+        missing); a replayed frame is rebuilt to a newer value than it was signed with and fails.
+        """
         if link.sync_floor is not None:
             return self._check_freshness_after_sync(spec, can_id, node_id, link, counter, bits)
         if link.last_freshness is None:
@@ -292,12 +334,19 @@ class Receiver:
         freshness, step = secoc.reconstruct(link.last_freshness, counter)
         if step == 0:
             return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, "freshness repeated")
-        if step > self._max_jump:
-            return self._reject(Reason.STALE, can_id, node_id, spec, link, f"freshness jumped by {step}")
-        if not self._mac_ok(spec, can_id, freshness, bits):
-            return self._reject(Reason.BAD_MAC, can_id, node_id, spec, link)
-        link.last_freshness = freshness
-        return step - 1
+        window = max(15, self._window(spec, link))
+        for lost in range(step - 1, window, e2e.COUNTER_MODULUS):
+            if freshness >= secoc.FRESHNESS_LIMIT:
+                break
+            if self._mac_ok(spec, can_id, freshness, bits):
+                link.last_freshness = freshness
+                return lost
+            freshness += e2e.COUNTER_MODULUS
+        age = link.monitor.age
+        if age is not None and age >= link.monitor.timeouts.lost_after:
+            return self._reject(Reason.STALE, can_id, node_id, spec, link,
+                                "link lost: its freshness waits for the next SECOC_SYNC")
+        return self._reject(Reason.BAD_MAC, can_id, node_id, spec, link)
 
     def _check_freshness_after_sync(self, spec, can_id, node_id, link: _Link, counter: int, bits: int):
         # The sync said the sender's next frame was in [floor, floor + 15]; it is above the last
@@ -308,8 +357,8 @@ class Receiver:
             return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, "freshness repeated")
         lowest = floor if known is None else max(floor, known + 1)
         highest = max(floor + 15, lowest - 1) + self._max_jump - 1
-        first, _ = secoc.reconstruct(lowest - 1, counter)
-        for freshness in (first, first + 16):
+        first, _ = secoc.reconstruct(lowest, counter)  # the smallest value at or above the floor
+        for freshness in (first, first + e2e.COUNTER_MODULUS):
             if freshness <= highest and self._mac_ok(spec, can_id, freshness, bits):
                 lost = 0 if known is None else freshness - known - 1
                 if lost > 15 + self._max_jump:  # a sender restart or a long outage: loss unknown

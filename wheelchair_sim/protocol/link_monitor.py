@@ -4,6 +4,10 @@ A link is ``ok`` while its last good frame is younger than ``stale_after``, ``st
 ``lost_after``, then ``lost`` (also before its first good frame). Ages are measured on the
 injected clock, a callable returning seconds, so timeouts hold in sped-up lockstep runs.
 
+A burst of ``BAD_MAC`` rejections (``bad_mac_alarm``: so many within a sliding window) sets
+``under_attack``: a genuine sender with the right key never makes one, so a burst is a forger,
+a replaying device or a node with the wrong key.
+
 Inter-arrival jitter is the running mean absolute deviation of the gap between good frames
 from the message's period, smoothed as RFC 3550 smooths its jitter (gain 1/16). Latency is
 recorded when the caller knows the send time on the same clock.
@@ -42,7 +46,7 @@ class LinkMonitor:
     JITTER_GAIN = 1 / 16
 
     def __init__(self, node_id: int, message: str, clock: Clock, timeouts: LinkTimeouts,
-                 period: float | None = None):
+                 period: float | None = None, bad_mac_alarm=None):
         self.node_id = node_id
         self.message = message
         self.timeouts = timeouts
@@ -57,6 +61,9 @@ class LinkMonitor:
         self.max_gap = 0.0  # s, the longest gap between good frames
         self.latency: float | None = None  # s, of the last good frame, when known
         self.max_latency = 0.0
+        # BAD_MAC alarm: (count, window s) from the settings; the times of the recent ones
+        self._alarm = (bad_mac_alarm.count, bad_mac_alarm.window) if bad_mac_alarm is not None else None
+        self._bad_macs: collections.deque[float] = collections.deque()
 
     def record_good(self, lost: int = 0, sent_at: float | None = None) -> None:
         now = self._clock()
@@ -74,6 +81,17 @@ class LinkMonitor:
 
     def record_rejected(self, reason) -> None:
         self.rejected[reason] += 1
+        if self._alarm is not None and getattr(reason, "name", None) == "BAD_MAC":
+            self._bad_macs.append(self._clock())
+            if len(self._bad_macs) > self._alarm[0]:
+                self._bad_macs.popleft()
+
+    @property
+    def under_attack(self) -> bool:
+        """``bad_mac_alarm.count`` BAD_MAC rejections within the last ``bad_mac_alarm.window`` s."""
+        if self._alarm is None or len(self._bad_macs) < self._alarm[0]:
+            return False
+        return self._clock() - self._bad_macs[0] <= self._alarm[1]
 
     def record_resync(self) -> None:
         self.resyncs += 1
@@ -101,6 +119,7 @@ class LinkMonitor:
             "received": self.received,
             "lost": self.lost,
             "resyncs": self.resyncs,
+            "under_attack": self.under_attack,
             "rejected": {getattr(reason, "value", str(reason)): count for reason, count in self.rejected.items()},
             "age": self.age,
             "jitter": self.jitter,

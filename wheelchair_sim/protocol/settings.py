@@ -32,11 +32,30 @@ class HeartbeatSettings(config.Strict):
         return self
 
 
+class BadMacAlarmSettings(config.Strict):
+    """When a link's BAD_MAC rejections count as an attack (or a wrong key): ``count`` of them
+    within ``window`` seconds. A genuine sender with the right key never makes one."""
+
+    count: pydantic.PositiveInt = 5
+    window: PositiveFloat = Field(1.0, description="s, sliding")
+
+
 class ProtocolSettings(config.Strict):
     max_counter_jump: int = Field(
         3, ge=1, le=15,
-        description="largest accepted counter step; 1 + the most frames that may go missing in a row",
+        description="counter steps always taken as loss, whatever the link's age (at least 1 + the "
+                    "frames that may go missing when frames arrive bunched)",
     )
+    counter_slack_periods: float = Field(
+        1.5, ge=0.0, le=8.0,
+        description="a counter step up to age / period + this is loss; a bigger one is out of the window",
+    )
+    resync_after: int = Field(
+        2, ge=1, le=8,
+        description="out-of-window frames in a row (each the last + 1) that move an unauthenticated "
+                    "link's counter reference; fewer cost no good frame",
+    )
+    bad_mac_alarm: BadMacAlarmSettings = Field(default_factory=BadMacAlarmSettings)
     stale_after_periods: PositiveFloat = Field(3, description="a cyclic link is stale after this many periods")
     lost_after: PositiveFloat = Field(1.0, description="s; a link is lost after this long without a good frame")
     links: dict[str, LinkTimeoutOverride] = Field(default_factory=dict, description="per message name")
