@@ -14,10 +14,10 @@ the field, with exit status 2; nothing runs.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import math
 import sys
+import tempfile
 from pathlib import Path
 
 import pydantic
@@ -45,6 +45,38 @@ class Phase(Strict):
 
 class Manoeuvre(Strict):
     phases: tuple[Phase, ...] = pydantic.Field(min_length=1)
+
+
+def _seed(text: str) -> int:
+    """A ``--seed`` value: the one seed of a run's random streams, a non-negative integer."""
+    try:
+        seed = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, not {text!r}") from None
+    if seed < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, not {seed}")
+    return seed
+
+
+def _output_folder(path: Path, what: str) -> Path:
+    """``path`` made and checked writable before a run starts, so that a run never ends in a
+    folder it cannot write; ``what`` names it in the error (``--out``)."""
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"{what} {path}: exists and is not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):  # write access, even where os.access says yes
+            pass
+    except OSError as error:
+        raise ConfigError(f"{what} {path}: cannot write there ({error.strerror})") from None
+    return path
+
+
+def _configured_key():
+    """The SecOC key configured in the environment (see README), or None."""
+    from .protocol import secoc
+
+    return secoc.load_key()
 
 
 def _world(path: str | None):
@@ -98,11 +130,20 @@ def _drive(args: argparse.Namespace) -> int:
 
 def _print_run(result, report: dict, out_dir: Path) -> None:
     """Print what a run did: per node, then the chair from the run's metrics."""
+    from .runtime.metrics import clearance_text
+
     summary = result.summary()
     bus = summary["bus"]
     print(f"{result.scenario.name}: {result.duration:.1f} s simulated in {result.wall_time:.1f} s "
           f"({result.duration / max(result.wall_time, 1e-9):.1f}× real time); "
           f"{bus['frames']} frames, bus load {100 * bus['load']:.1f} %")
+    if result.key_fingerprint is not None:
+        print(f"  keyed: SecOC key {result.key_fingerprint} (fingerprint); WHEEL_CMD, JOYSTICK "
+              "and ESTOP carry MACs, SECOC_SYNC announces their freshness")
+    unsent = {what: n for what, n in bus["unsent_at_end"].items() if n}
+    if unsent:
+        print("  not on the wire when the run ended: "
+              + ", ".join(f"{n} {what.replace('_', ' ')}" for what, n in unsent.items()))
     for name, node in summary["nodes"].items():
         rejected = sum(node["rejected"].values())
         print(f"  {name}: sent {node['sent']}, rejected {rejected}"
@@ -113,8 +154,8 @@ def _print_run(result, report: dict, out_dir: Path) -> None:
     if "final_pose" in report:
         end, touched = report["final_pose"], report["collided_with"]
         print(f"  chair: drove {report['path_length_m']:.2f} m, ends at x {end['x']:.2f} m, "
-              f"y {end['y']:.2f} m, θ {math.degrees(end['theta']):.1f}°; closest approach "
-              f"{report['min_clearance_m']:.2f} m; "
+              f"y {end['y']:.2f} m, θ {math.degrees(end['theta']):.1f}°; "
+              f"{clearance_text(report)}; "
               + (f"CONTACT with {', '.join(touched)}" if touched else "no contact"))
     print(f"  log: {result.log_path}; summary: {out_dir / 'summary.json'}")
 
@@ -128,18 +169,19 @@ def _run(args: argparse.Namespace) -> int:
     if args.log_format:
         overrides["log"] = {"format": args.log_format}
     loaded = load_scenario(args.scenario or DEFAULT_SCENARIO, tuple(args.set), **overrides)
-    out_dir = Path(args.out) if args.out else Path("out") / loaded.name
-    result = run_scenario(loaded, out_dir, progress=not args.quiet)
+    key = _configured_key()
+    out_dir = _output_folder(Path(args.out) if args.out else Path("out") / loaded.name, "--out")
+    result = run_scenario(loaded, out_dir, key=key, progress=not args.quiet)
     return _report(result, out_dir)
 
 
 def _report(result, out_dir: Path) -> int:
     """Print the run, write metrics.json, print the verdict; the exit status."""
-    from .runtime.metrics import metrics, verdict
+    from .runtime.metrics import metrics, to_json, verdict
 
     report = metrics(result)
     _print_run(result, report, out_dir)
-    (out_dir / "metrics.json").write_text(json.dumps(report, indent=2) + "\n")
+    (out_dir / "metrics.json").write_text(to_json(report))
     outcome = verdict(report)
     print(f"  metrics: {out_dir / 'metrics.json'}")
     print(outcome.text)
@@ -149,8 +191,10 @@ def _report(result, out_dir: Path) -> int:
 def _replay(args: argparse.Namespace) -> int:
     from .runtime.replay import replay
 
-    out_dir = Path(args.out) if args.out else Path(args.log).parent / "replay"
-    result = replay(args.log, args.only, args.scenario, out_dir, progress=not args.quiet)
+    key = _configured_key()
+    out_dir = _output_folder(Path(args.out) if args.out else Path(args.log).parent / "replay",
+                             "--out" if args.out else "output folder")
+    result = replay(args.log, args.only, args.scenario, out_dir, progress=not args.quiet, key=key)
     return _report(result, out_dir)
 
 
@@ -159,7 +203,8 @@ def _node(args: argparse.Namespace) -> int:
 
     from .nodes.base import RunContext
     from .protocol import secoc
-    from .runtime.realtime import BusFailure, WallClock, serve
+    from .runtime.launch import EXIT_NO_BUS
+    from .runtime.realtime import BusError, BusFailure, WallClock, serve
     from .runtime.scenario import load_scenario
     from .nodes import registry
 
@@ -179,18 +224,22 @@ def _node(args: argparse.Namespace) -> int:
     node = registry.node_class(entry.type)(entry.name, entry.node_id, context, loaded.params[entry.name])
     try:
         serve(node, args.bus, args.duration)
-    except BusFailure as failure:
+    except BusError as error:  # at the start: a restart would not help (launch does not retry)
+        print(f"wheelchair-sim: error: {args.name}: {error}", file=sys.stderr)
+        return EXIT_NO_BUS
+    except BusFailure as failure:  # the bus failed while running: a restart may help
         print(f"wheelchair-sim: error: {failure}", file=sys.stderr)
         return 3
     return 0
 
 
 def _launch(args: argparse.Namespace) -> int:
-    from .runtime.launch import launch
+    from .runtime.launch import default_bus, launch
     from .runtime.scenario import load_scenario
 
     loaded = load_scenario(args.scenario)
-    return launch(loaded, args.bus, without=tuple(args.without), duration=args.duration,
+    bus = args.bus if args.bus is not None else default_bus()
+    return launch(loaded, bus, without=tuple(args.without), duration=args.duration,
                   max_restarts=0 if args.restart == "never" else args.max_restarts,
                   keep_going=args.keep_going, time_scale=args.time_scale)
 
@@ -232,7 +281,7 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", nargs="?",
                      help=f"scenario file or shipped name (default: {DEFAULT_SCENARIO})")
     run.add_argument("--out", help="folder for the bus log and summary (default: out/SCENARIO)")
-    run.add_argument("--seed", type=int, help="override the scenario's seed")
+    run.add_argument("--seed", type=_seed, help="override the scenario's seed (0 or more)")
     run.add_argument("--duration", type=float, help="override the scenario's duration, s")
     run.add_argument("--log-format", choices=["log", "asc", "blf"], help="bus log format")
     run.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
@@ -255,7 +304,9 @@ def parser() -> argparse.ArgumentParser:
                       help=f"scenario file or shipped name (default: {DEFAULT_SCENARIO})")
     node.add_argument("--bus", help="bus profile name or file (default: python-can's "
                       "configuration, else virtual); CAN_INTERFACE/CAN_CHANNEL/CAN_BITRATE win")
-    node.add_argument("--duration", type=float, help="stop after this many seconds")
+    node.add_argument("--duration", type=float, help="stop after this many seconds "
+                      "(default: run until stopped); exit status 3 when the bus fails for good, "
+                      "4 when it cannot be opened")
     node.add_argument("--seed", type=int, help="override the scenario's seed")
     node.add_argument("--time-scale", type=float, default=1.0,
                       help="node seconds per wall second, e.g. 0.25 on a slow machine (default 1)")
@@ -263,11 +314,12 @@ def parser() -> argparse.ArgumentParser:
 
     launch = commands.add_parser("launch", help="run every node of a scenario as a process")
     launch.add_argument("scenario", help="scenario file or shipped name")
-    launch.add_argument("--bus", default="udp_multicast",
-                        help="bus profile for every node (default: udp_multicast)")
+    launch.add_argument("--bus", help="bus profile name or file for every node (default: python-can's "
+                        "configuration, else udp_multicast); CAN_INTERFACE/CAN_CHANNEL/CAN_BITRATE win")
     launch.add_argument("--without", action="append", default=[], metavar="NODE",
                         help="leave this node out (e.g. joystick, for a real one); repeatable")
-    launch.add_argument("--duration", type=float, help="each node stops after this many seconds")
+    launch.add_argument("--duration", type=float, help="each node stops after this many seconds "
+                        "(default: the scenario's duration; inf: until Ctrl-C)")
     launch.add_argument("--restart", choices=["on-failure", "never"], default="on-failure")
     launch.add_argument("--max-restarts", type=int, default=3)
     launch.add_argument("--keep-going", action="store_true",
@@ -297,6 +349,12 @@ def main(argv: list[str] | None = None) -> int:
         return args.run(args)
     except (ConfigError, ValueError) as error:
         print(f"wheelchair-sim: error: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        if error.filename is None:
+            raise
+        # a file the run had to write (or read) and could not: named, no traceback
+        print(f"wheelchair-sim: error: {error.filename}: {error.strerror or error}", file=sys.stderr)
         return 2
 
 

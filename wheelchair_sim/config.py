@@ -25,15 +25,17 @@ class Strict(pydantic.BaseModel):
     model_config = pydantic.ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 
 
-def field_path(location: tuple[Any, ...], data: Any = None) -> str:
+def field_path(location: tuple[Any, ...], data: Any = None, missing: bool = False) -> str:
     """``('obstacles', 2, 'box', 'size')`` -> ``obstacles.2.size``.
 
     pydantic puts the chosen member of a tagged union into the location (``'box'`` above),
-    which the user never wrote; walking the user's own data drops such parts.
+    which the user never wrote; walking the user's own data drops such parts. For a
+    ``missing`` field the last part is the field the user left out, and stays.
     """
     parts, node = [], data
-    for part in location:
-        if isinstance(part, str) and isinstance(node, dict) and part not in node:
+    for position, part in enumerate(location):
+        if isinstance(part, str) and isinstance(node, dict) and part not in node \
+                and not (missing and position == len(location) - 1):
             continue  # a union tag, not a key of the user's data
         parts.append(str(part))
         try:
@@ -46,7 +48,7 @@ def field_path(location: tuple[Any, ...], data: Any = None) -> str:
 def describe(error: pydantic.ValidationError, source: str, data: Any = None) -> ConfigError:
     """One readable ConfigError from a pydantic ValidationError, naming ``source``."""
     lines = [
-        f"{source}: {field_path(item['loc'], data)}: {item['msg']}"
+        f"{source}: {field_path(item['loc'], data, item['type'] == 'missing')}: {item['msg']}"
         + (f" (got {item['input']!r})" if _short(item.get("input")) else "")
         for item in error.errors()
     ]
@@ -72,6 +74,10 @@ def load(model: type[Model], path: str | Path) -> Model:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError(f"{path}: file not found") from None
+    except UnicodeDecodeError as error:
+        line = error.object[:error.start].count(b"\n") + 1
+        raise ConfigError(f"{path}: not UTF-8 text (byte 0x{error.object[error.start]:02x} "
+                          f"at line {line}, offset {error.start})") from None
     except OSError as error:
         raise ConfigError(f"{path}: cannot be read ({error.strerror})") from None
     try:

@@ -119,13 +119,16 @@ def _check_urdf(path: Path) -> None:
 class Plant:
     """The wheelchair in a world. Build it, command wheel speeds, :meth:`step`, read sensors."""
 
-    def __init__(self, world: World | None = None, config: PlantConfig | None = None) -> None:
+    def __init__(self, world: World | None = None, config: PlantConfig | None = None,
+                 rng: np.random.Generator | None = None) -> None:
+        """``rng`` draws the sensor noise; None: a generator seeded with ``config.seed`` (a
+        node passes its run's stream, see :mod:`wheelchair_sim.runtime.seeds`)."""
         self.world = world or World()
         self.config = config or PlantConfig()
         self.dt = 1.0 / self.config.physics_rate_hz
         self.urdf = Path(self.config.urdf) if self.config.urdf else urdf_path()
         _check_urdf(self.urdf)
-        rng = np.random.default_rng(self.config.seed)
+        rng = rng if rng is not None else np.random.default_rng(self.config.seed)
         self._client = pb.connect(pb.GUI if self.config.gui else pb.DIRECT)
         if self._client < 0:
             raise PlantError("pybullet could not start a physics client")

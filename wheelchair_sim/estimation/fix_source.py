@@ -46,9 +46,11 @@ class PoseFixSource:
     """Call :meth:`poll` with the ground truth as often as you like; it returns a fix when one
     is due (every ``1/rate_hz`` s from the first call) and None otherwise."""
 
-    def __init__(self, config: PoseFixSourceConfig | None = None) -> None:
+    def __init__(self, config: PoseFixSourceConfig | None = None,
+                 rng: np.random.Generator | None = None) -> None:
+        """``rng`` draws the noise and outliers; None: a generator seeded with ``config.seed``."""
         self.config = config or PoseFixSourceConfig()
-        self._rng = np.random.default_rng(self.config.seed)
+        self._rng = rng if rng is not None else np.random.default_rng(self.config.seed)
         self._next_time: float | None = None
         self.outliers: list[PoseFix] = []  # the fixes it made outliers, for tests and metrics
 

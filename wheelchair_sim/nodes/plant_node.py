@@ -4,9 +4,12 @@ It stands where a real chair's power module and sensors stand. It owns a
 :class:`~wheelchair_sim.plant.Plant` and
 
 - steps its physics at the plant's rate (240 Hz) as a periodic task of its own clock;
-- applies each good WHEEL_CMD to the motor controllers (``DRIVE``: the set-points; ``BRAKE``:
-  both to zero, ramped at the motors' deceleration); a set-point the motors refuse (NaN) is
-  counted and the previous one stays;
+- applies each good WHEEL_CMD from its commander (``commander``: one node id, by default the
+  scenario's navigation or manual drive node) to the motor controllers (``DRIVE``: the
+  set-points; ``BRAKE``: both to zero, ramped at the motors' deceleration); a set-point the
+  motors refuse (NaN) is counted and the previous one stays; WHEEL_CMD from any other node is counted in
+  ``ignored_commands``, noted once per sender, and never moves the chair (any node that must
+  stop the chair has ESTOP);
 - stops the motors when WHEEL_CMD goes stale (a real power module's command watchdog), and
   stays stopped until commands come again;
 - sends WHEEL_ODOM (encoder counts modulo 2**24, as the DBC carries them) and IMU at their
@@ -28,7 +31,11 @@ from ..plant import GroundTruth, Plant, PlantConfig
 from ..protocol import LinkState, dbc
 from ..protocol.messages import (Imu, NodeType, Pose, PoseHeading, WheelCommand, WheelMode,
                                  WheelOdometry)
+from ..runtime import seeds
 from .base import Node, RunContext
+
+#: node types a scenario's plant takes its WHEEL_CMD from when its ``commander`` is not set
+COMMANDER_TYPES = ("navigation", "manual_drive")
 
 
 class PlantNodeConfig(Strict):
@@ -37,6 +44,9 @@ class PlantNodeConfig(Strict):
         None, description="simulate a localisation source sending pose fixes; None: none")
     truth_rate_hz: pydantic.PositiveFloat = pydantic.Field(
         20.0, description="how often ground truth and clearance are recorded for metrics")
+    commander: pydantic.conint(ge=1, le=127) | None = pydantic.Field(
+        None, description="node id whose WHEEL_CMD the motors obey; unset in a scenario: its "
+                          "one navigation or manual_drive node; None outside a scenario: none")
 
 
 @dataclass(frozen=True)
@@ -58,10 +68,12 @@ class PlantNode(Node):
                  config: PlantNodeConfig | None = None) -> None:
         super().__init__(name, node_id, context)
         self.config = config or PlantNodeConfig()
-        plant_config = self.config.plant.model_copy(update={"seed": context.seed + node_id})
-        self.plant = Plant(context.world, plant_config)
+        self.plant = Plant(context.world, self.config.plant,
+                           rng=seeds.generator(context.seed, node_id, seeds.SENSORS))
         self.truth: list[TruthSample] = []
-        self._commanders: set[int] = set()  # nodes whose WHEEL_CMD is in force
+        self.commander = self.config.commander
+        self._commanding = False  # the commander's WHEEL_CMD is in force
+        self.ignored_commands: dict[int, int] = {}  # WHEEL_CMD frames from others, by node id
         catalog = dbc.default_catalog()
         # physics runs are made up when the node falls behind (up to half a second): skipped
         # steps would slow the chair's world down against the bus's clock
@@ -72,13 +84,17 @@ class PlantNode(Node):
         self.every(0.01, self._watch_commands, "command watchdog")
         self.fix_source = None
         if self.config.localization is not None:
-            fixes = self.config.localization.model_copy(update={"seed": context.seed * 1000 + node_id})
-            self.fix_source = PoseFixSource(fixes)
+            fixes = self.config.localization
+            self.fix_source = PoseFixSource(
+                fixes, rng=seeds.generator(context.seed, node_id, seeds.LOCALISATION))
             self.every(1.0 / fixes.rate_hz, self._send_fix, "localisation fix")
 
     def on_message(self, received) -> None:
         command = received.message
         if not isinstance(command, WheelCommand):
+            return
+        if received.node_id != self.commander:
+            self._ignore(received.node_id)
             return
         if command.mode is WheelMode.BRAKE:
             self.plant.stop()
@@ -87,13 +103,22 @@ class PlantNode(Node):
                 self.plant.set_wheel_speeds(command.left, command.right)
             except SetPointRejected:  # counted by the motors; the set-points in force stay
                 return
-        self._commanders.add(received.node_id)
+        self._commanding = True
+
+    def _ignore(self, sender: int) -> None:
+        """A WHEEL_CMD from a node that is not the commander: counted, noted once per sender."""
+        count = self.ignored_commands.get(sender, 0)
+        self.ignored_commands[sender] = count + 1
+        if count == 0:
+            commander = f"node {self.commander}" if self.commander is not None else "none configured"
+            self.note(f"WHEEL_CMD from node {sender} ignored: not the commander ({commander}); "
+                      "further ones counted only")
 
     def _watch_commands(self) -> None:
-        if self._commanders and all(self.receiver.link(node_id, "WHEEL_CMD").state is not LinkState.OK
-                                    for node_id in self._commanders):
+        if self._commanding and \
+                self.receiver.link(self.commander, "WHEEL_CMD").state is not LinkState.OK:
             self.plant.stop()
-            self._commanders.clear()
+            self._commanding = False
             self.note("WHEEL_CMD stale: motors stopped")
 
     def _send_odometry(self) -> None:

@@ -9,10 +9,13 @@ node id, of the node that sent them, and beats its heartbeat as that node did.
 from __future__ import annotations
 
 import bisect
+import struct
+import zlib
 from collections.abc import Iterable
 from pathlib import Path
 
 import can
+import can.io.blf
 
 from ..config import ConfigError
 from ..protocol import dbc
@@ -40,8 +43,10 @@ def read_frames(path: str | Path, messages: Iterable[str]) -> list[can.Message]:
             if frame.arbitration_id >> dbc.FUNCTION_SHIFT in codes:
                 frame.timestamp -= start
                 frames.append(frame)
-    except (ValueError, OSError) as error:
-        raise ConfigError(f"{path}: cannot be read as a bus log ({error})") from None
+    except (ValueError, OSError, struct.error, zlib.error, can.io.blf.BLFParseError) as error:
+        # python-can's readers raise what their format's parser raises on a damaged file
+        raise ConfigError(f"{path}: cannot be read as a bus log "
+                          f"({type(error).__name__}: {error})") from None
     return frames
 
 

@@ -28,18 +28,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import can
-import numpy as np
 import yaml
 
 from ..nodes import registry
 from ..nodes.base import Node, RunContext
 from ..protocol import dbc, secoc
 from .impairments import ImpairedLink
+from . import seeds
 from .scenario import LoadedScenario
 from .wire import wire_time
 
 _FRAME_DONE, _TASK, _ARBITRATE = 0, 1, 2  # event kinds, in the order they run at one instant
 LOG_CHANNEL = "vcan0"  # the channel name written in logs, so can.player can put them on vcan0
+#: every link's first SecOC freshness value in a keyed lockstep run: fixed, so that a keyed run
+#: repeats frame for frame too (a real-time node starts from the wall clock instead, see
+#: docs/protocol.md, "Restarts")
+FRESHNESS_START = 0
 
 
 class SimClock:
@@ -61,6 +65,9 @@ class BusStats:
     busy_time: float = 0.0
     queued_max: int = 0
     by_message: dict[str, int] = field(default_factory=dict)
+    #: frames sent but not on the bus log when the run ended: waiting for the wire, on the
+    #: wire (begun, not finished), delayed in a link impairment
+    unsent_at_end: dict[str, int] = field(default_factory=dict)
 
     def load(self, duration: float) -> float:
         """Share of the time the wire was busy."""
@@ -78,6 +85,7 @@ class RunResult:
     links: dict[str, ImpairedLink]
     log_path: Path | None
     wall_time: float
+    key_fingerprint: str | None = None  # of the SecOC key, if the run was keyed (never the key)
 
     def node(self, name: str) -> Node:
         return self.nodes[name]
@@ -88,8 +96,11 @@ class RunResult:
             "seed": self.scenario.scenario.seed,
             "simulated_s": round(self.duration, 6),
             "wall_s": round(self.wall_time, 3),
+            "keyed": self.key_fingerprint is not None,
+            "key_fingerprint": self.key_fingerprint,
             "bus": {"frames": self.bus.frames, "load": round(self.bus.load(self.duration), 4),
-                    "by_message": dict(sorted(self.bus.by_message.items()))},
+                    "by_message": dict(sorted(self.bus.by_message.items())),
+                    "unsent_at_end": dict(self.bus.unsent_at_end)},
             "impairments": {name: {"offered": link.counts.offered, "lost": link.counts.lost,
                                    "corrupted": link.counts.corrupted,
                                    "duplicated": link.counts.duplicated}
@@ -112,8 +123,10 @@ class LockstepRun:
         scenario = loaded.scenario
         self.loaded = loaded
         self.clock = SimClock()
+        self.key = key
         self.context = RunContext(self.clock, seed=scenario.seed, world=loaded.world,
-                                  settings=loaded.protocol, key=key)
+                                  settings=loaded.protocol, key=key,
+                                  freshness_start=FRESHNESS_START)
         self.nodes: list[Node] = []
         self._dies_at: list[float] = []
         for entry in scenario.nodes:
@@ -128,14 +141,15 @@ class LockstepRun:
         self._accepts = [frozenset(function_codes[name] for name in node.accepts())
                          for node in self.nodes]
         self._names = {spec.function_code: spec.name for spec in catalog}
-        seeds = np.random.SeedSequence(scenario.seed).spawn(len(scenario.impairments) + 1)
         self.links: dict[str, ImpairedLink] = {}
         self._impair: dict[tuple[int, int | None], ImpairedLink] = {}
         ids = {node.name: node.node_id for node in self.nodes}
-        for impairment, seed in zip(scenario.impairments, seeds[1:]):
-            link = ImpairedLink(impairment, np.random.default_rng(seed))
+        for impairment in scenario.impairments:
+            sender = ids[impairment.sender]
+            link = ImpairedLink(impairment, seeds.generator(
+                scenario.seed, sender, seeds.impairment_stream(impairment.message)))
             code = function_codes[impairment.message] if impairment.message else None
-            self._impair[(ids[impairment.sender], code)] = link
+            self._impair[(sender, code)] = link
             self.links[f"{impairment.sender}/{impairment.message or '*'}"] = link
         self.bus = BusStats()
         self.out_dir = Path(out_dir) if out_dir is not None else None
@@ -254,16 +268,25 @@ class LockstepRun:
                     next_report += report_every
                     self._report(when, until, wall_start)
             self.clock.now = until
+            self.bus.unsent_at_end = self._unsent()
         finally:
             if self.progress:
                 self._report(self.clock.now, until, wall_start, final=True)
             if self._writer is not None:
                 self._writer.stop()
         result = RunResult(self.loaded, {node.name: node for node in self.nodes}, until,
-                           self.bus, self.links, self.log_path, time.perf_counter() - wall_start)
+                           self.bus, self.links, self.log_path, time.perf_counter() - wall_start,
+                           self.key.fingerprint if self.key is not None else None)
         if self.out_dir is not None:
             (self.out_dir / "summary.json").write_text(json.dumps(result.summary(), indent=2) + "\n")
         return result
+
+    def _unsent(self) -> dict[str, int]:
+        """Frames still in the runner at the end: counted, so that none vanishes unreported."""
+        pending = [event[4][0] for event in self._events
+                   if event[1] == _FRAME_DONE and event[4] is not None]
+        return {"waiting_for_wire": len(self._waiting), "on_wire": pending.count("sent"),
+                "delayed_by_impairment": pending.count("enter")}
 
     def _report(self, now: float, until: float, wall_start: float, final: bool = False) -> None:
         wall = time.perf_counter() - wall_start

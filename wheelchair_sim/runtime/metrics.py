@@ -5,7 +5,8 @@
 - ``collisions``: how many times the chair came into contact with an obstacle (a contact that
   lasts is one collision), and ``collided_with``: which obstacles;
 - ``min_clearance_m``: the smallest distance between the chair and any obstacle (negative
-  when they interpenetrate in the physics);
+  when they interpenetrate in the physics), or null when no obstacle ever came within the
+  plant's ``clearance_range`` (a world without obstacles);
 - ``time_to_goal_s``: when the chair first came within ``goal_tolerance_m`` of the goal (the
   navigation controller's last way-point), or null if it never did;
 - ``max_deviation_from_human_m``: the farthest the chair got from the path its human's
@@ -17,10 +18,12 @@
 - ``path_length_m``, ``duration_s``, ``final_pose``.
 
 Distances in metres, times in seconds of simulated time, all from the plant's ground truth at
-its recording rate (20 Hz by default).
+its recording rate (20 Hz by default). Every value is plain JSON: a quantity that has no finite
+value is null (:func:`to_json` refuses NaN and infinity, so none can slip through).
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 
@@ -57,7 +60,7 @@ def metrics(result: RunResult) -> dict:
         "duration_s": round(result.duration, 3),
         "collisions": collisions,
         "collided_with": sorted({name for s in samples for name in s.touching}),
-        "min_clearance_m": round(min(s.min_clearance for s in samples), 4),
+        "min_clearance_m": _finite(min(s.min_clearance for s in samples)),
         "path_length_m": round(float(np.sum(np.hypot(*np.diff(truth[:, 1:], axis=0).T))), 3),
         "final_pose": {"x": round(end.x, 3), "y": round(end.y, 3), "theta": round(end.theta, 4)},
         "time_to_goal_s": None,
@@ -91,6 +94,22 @@ def metrics(result: RunResult) -> dict:
     return report
 
 
+def _finite(value: float, digits: int = 4) -> float | None:
+    """``value`` rounded, or None when it has no finite value (no obstacle in range)."""
+    return round(value, digits) if math.isfinite(value) else None
+
+
+def to_json(report: dict) -> str:
+    """``report`` as strict JSON text (no ``Infinity`` or ``NaN``: a ValueError instead)."""
+    return json.dumps(report, indent=2, allow_nan=False) + "\n"
+
+
+def clearance_text(report: dict) -> str:
+    """The minimum clearance for a person: metres, or that no obstacle came in range."""
+    clearance = report["min_clearance_m"]
+    return "no obstacle in range" if clearance is None else f"clearance {clearance:.2f} m"
+
+
 def verdict(report: dict) -> Verdict:
     """A short verdict: the run passes with no collision and, if it has a goal, the goal reached."""
     if "collisions" not in report:
@@ -100,7 +119,7 @@ def verdict(report: dict) -> Verdict:
         problems.append(f"{report['collisions']} collision(s) with {', '.join(report['collided_with'])}")
     if "goal" in report and report["time_to_goal_s"] is None:
         problems.append(f"goal {report['goal']} not reached")
-    facts = [f"clearance {report['min_clearance_m']:.2f} m"]
+    facts = [clearance_text(report)]
     if report["time_to_goal_s"] is not None:
         facts.append(f"goal in {report['time_to_goal_s']:.1f} s")
     if report["max_deviation_from_human_m"] is not None:

@@ -4,6 +4,10 @@
 the node(s) that sent them and runs the scenario with a :class:`ReplayNode` in their place, so
 a recorded human drives a new run (a changed controller, another world, other impairments).
 The scenario is the one named, or the ``scenario.yaml`` a run left beside its log.
+
+With a key (a log of a keyed run), each replaced sender's SECOC_SYNC frames are replayed with
+its messages, so that the receivers learn the recorded links' freshness and check the recorded
+MACs as they were; a log without them cannot be replayed under a key.
 """
 from __future__ import annotations
 
@@ -12,13 +16,14 @@ from pathlib import Path
 from ..config import ConfigError
 from ..nodes import registry
 from ..nodes.replay_node import ReplayNode, read_frames
-from ..protocol import dbc
+from ..protocol import dbc, secoc
 from .lockstep import LockstepRun, RunResult
 from .scenario import LoadedScenario, load_scenario
 
 
 def replay(log: str | Path, only: list[str], scenario: str | Path | None = None,
-           out_dir: str | Path | None = None, progress: bool = False) -> RunResult:
+           out_dir: str | Path | None = None, progress: bool = False,
+           key: secoc.SecretKey | None = None) -> RunResult:
     log = Path(log)
     if not log.is_file():
         raise ConfigError(f"{log}: log file not found")
@@ -31,11 +36,21 @@ def replay(log: str | Path, only: list[str], scenario: str | Path | None = None,
     if not frames:
         raise ConfigError(f"{log}: no {', '.join(only)} frames in the log")
     senders = sorted({frame.arbitration_id & dbc.NODE_MASK for frame in frames})
+    if key is not None:
+        syncs = [f for f in read_frames(log, ["SECOC_SYNC"]) if f.arbitration_id & dbc.NODE_MASK in senders]
+        unsynced = sorted(set(senders) - {f.arbitration_id & dbc.NODE_MASK for f in syncs})
+        if unsynced:
+            raise ConfigError(f"{log}: no SECOC_SYNC from node(s) {', '.join(map(str, unsynced))}: "
+                              "the log was recorded without a key; replay it without one")
+        frames += syncs
     replaced = [entry for entry in loaded.scenario.nodes if entry.node_id in senders]
-    kept = tuple(entry for entry in loaded.scenario.nodes if entry.node_id not in senders)
+    # the plants keep obeying the commander they had, even if a replay node now stands in
+    # for it (its node id is the same)
+    kept = tuple(_with_commander(entry, loaded) for entry in loaded.scenario.nodes
+                 if entry.node_id not in senders)
     new = LoadedScenario(loaded.scenario.model_copy(update={"nodes": kept}),
                          loaded.source, loaded.folder)
-    run = LockstepRun(new, out_dir, progress=progress)
+    run = LockstepRun(new, out_dir, key=key, progress=progress)
     for node_id in senders:
         entry = next((e for e in replaced if e.node_id == node_id), None)
         node_type = registry.node_class(entry.type).node_type if entry else ReplayNode.node_type
@@ -47,3 +62,11 @@ def replay(log: str | Path, only: list[str], scenario: str | Path | None = None,
         return run.run()
     finally:
         run.close()
+
+
+def _with_commander(entry, loaded: LoadedScenario):
+    """``entry`` with the commander its plant resolved in the full scenario written out."""
+    commander = getattr(loaded.params[entry.name], "commander", None)
+    if entry.type != "plant" or commander is None or "commander" in entry.params:
+        return entry
+    return entry.model_copy(update={"params": {**entry.params, "commander": commander}})

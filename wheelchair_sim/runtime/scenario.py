@@ -57,7 +57,8 @@ class LogSettings(Strict):
 
 class Scenario(Strict):
     description: str = ""
-    seed: int = 0
+    seed: pydantic.NonNegativeInt = pydantic.Field(
+        0, description="the one seed of every random stream of a run (runtime.seeds)")
     duration: pydantic.PositiveFloat
     world: str | World = World()
     bitrate: pydantic.conint(ge=10_000, le=1_000_000) = 500_000
@@ -105,11 +106,34 @@ class LoadedScenario:
             self.protocol = settings.load(_find(scenario.protocol, folder) if scenario.protocol else None)
         self.params = {}
         for index, entry in enumerate(scenario.nodes):
-            registry.node_class(entry.type)  # an unknown type is an error before params are
+            try:  # an unknown type is an error before params are
+                registry.node_class(entry.type)
+            except ConfigError as error:
+                raise ConfigError(f"{source}: nodes.{index}.type: {error}") from None
             try:
                 self.params[entry.name] = registry.validate_params(entry.type, entry.params, source)
             except ConfigError as error:
                 raise ConfigError(str(error).replace(f"{source}: ", f"{source}: nodes.{index}.params.")) from None
+        self._resolve_commanders()
+
+    def _resolve_commanders(self) -> None:
+        """Each plant without a ``commander`` takes the scenario's one navigation or manual
+        drive node; with two of them it must be named (a plant obeys one commander)."""
+        from ..nodes.plant_node import COMMANDER_TYPES, PlantNodeConfig
+
+        candidates = [e for e in self.scenario.nodes if e.type in COMMANDER_TYPES]
+        for index, entry in enumerate(self.scenario.nodes):
+            params = self.params[entry.name]
+            if not isinstance(params, PlantNodeConfig) or params.commander is not None:
+                continue
+            if len(candidates) > 1:
+                raise ConfigError(
+                    f"{self.source}: nodes.{index}.params.commander: the plant {entry.name!r} "
+                    f"obeys one node's WHEEL_CMD; name it (candidates: "
+                    f"{', '.join(f'{e.name} {e.node_id}' for e in candidates)})")
+            if candidates:
+                self.params[entry.name] = params.model_copy(
+                    update={"commander": candidates[0].node_id})
 
     @property
     def name(self) -> str:
@@ -155,7 +179,8 @@ def load_scenario(name_or_path: str | Path, settings: tuple[str, ...] = (),
 def apply_settings(data: dict[str, Any], settings: tuple[str, ...]) -> dict[str, Any]:
     """``data`` with node parameters set: each setting is ``NODE.PARAM[.FIELD...]=VALUE``, the
     value read as YAML (``navigation.mode=manual``, ``navigation.r_a=5``,
-    ``plant.localization.rate_hz=5``)."""
+    ``plant.localization.rate_hz=5``); a number indexes into a list
+    (``joystick.script.0.forward=5``: the first row's ``forward``)."""
     nodes = [dict(node, params=dict(node.get("params", {}))) for node in data.get("nodes", [])]
     for setting in settings:
         where, sep, text = setting.partition("=")
@@ -171,10 +196,24 @@ def apply_settings(data: dict[str, Any], settings: tuple[str, ...]) -> dict[str,
         except yaml.YAMLError:
             raise ConfigError(f"--set {setting!r}: the value is not valid YAML") from None
         target = node["params"]
-        for key in parts[1:-1]:
-            target[key] = dict(target.get(key) or {})
-            target = target[key]
-        target[parts[-1]] = value
+        for depth, key in enumerate(parts[1:], start=2):
+            place = ".".join(parts[:depth])
+            last = depth == len(parts)
+            if isinstance(target, list):
+                if not key.isdigit() or int(key) >= len(target):
+                    raise ConfigError(f"--set {setting!r}: {place}: {'.'.join(parts[:depth - 1])} "
+                                      f"is a list of {len(target)}; give an index 0..{len(target) - 1}")
+                key = int(key)
+            elif not isinstance(target, dict):
+                raise ConfigError(f"--set {setting!r}: {place}: {'.'.join(parts[:depth - 1])} "
+                                  f"is a single value ({target!r}), it has no field {key!r}")
+            if last:
+                target[key] = value
+            else:  # copied on the way down: the scenario as loaded stays as it was
+                inner = target[key] if isinstance(target, list) else target.get(key)
+                target[key] = list(inner) if isinstance(inner, (list, tuple)) else (
+                    dict(inner) if isinstance(inner, dict) else {} if inner is None else inner)
+                target = target[key]
     return {**data, "nodes": nodes}
 
 
