@@ -136,14 +136,14 @@ def resolve(profile: BusProfile | str | Path | None = None, context: str | None 
     if isinstance(profile, (str, Path)):
         profile = load_profile(profile)
     environment = _environment(context)
+    if environment.get("interface") not in (None, *can.VALID_INTERFACES):
+        raise config.ConfigError(f"CAN_INTERFACE / CAN_CONFIG: unknown python-can interface "
+                                 f"{environment['interface']!r}; known: {', '.join(sorted(can.VALID_INTERFACES))}")
     if profile is None:
         try:
             return dict(can.util.load_config(context=context))
-        except can.CanInterfaceNotImplementedError as error:
-            if environment.get("interface"):
-                raise config.ConfigError(f"CAN_INTERFACE / CAN_CONFIG: {error}; known: "
-                                         f"{', '.join(sorted(can.VALID_INTERFACES))}") from None
-            profile = load_profile(default)
+        except can.CanInterfaceNotImplementedError:
+            profile = load_profile(default)  # none named, or an unknown one in a config file
     kwargs = profile.bus_kwargs()
     if environment.get("interface") not in (None, profile.interface):
         kwargs = {"interface": environment["interface"], "receive_own_messages": profile.receive_own_messages}

@@ -4,11 +4,23 @@
 ``wheelchair-sim node NAME`` process per node of the scenario (except those left out, e.g.
 ``--without joystick`` to make room for a real joystick module on the bus) and supervises them.
 
+Before any node starts, the launcher checks what every node would check on its own (the
+scenario, the key, the bus profile, ``--time-scale``, ``--duration``): a bad one is a
+:class:`~wheelchair_sim.config.ConfigError` (exit status 2), not twelve failing children.
+Each node's stdout and stderr pass through the launcher line by line, whole, so that two
+nodes' JSON summaries never share a line; once every node has logged that it is on the bus
+(:data:`~wheelchair_sim.runtime.realtime.READY_MARK`) the launcher says so. Each node runs
+for ``duration`` seconds of its clock, the scenario's own unless given (``inf``: until
+stopped).
+
 The policy, stated once:
 
 - a node process that exits with status 0 has finished (its ``--duration`` ran out) and is
   not restarted;
-- a node that fails (non-zero status, killed by a signal) is restarted after
+- a node that exits with status 2 (bad configuration) or :data:`EXIT_NO_BUS` (its bus
+  cannot be opened) would fail the same way again: it is not restarted, and the launch stops
+  with exit status 2;
+- a node that fails otherwise (non-zero status, killed by a signal) is restarted after
   ``restart_delay`` seconds, at most ``max_restarts`` times (``--restart never``: not at
   all);
 - a node that fails with no restart left stops the launch (all nodes, exit status 1), unless
@@ -24,6 +36,7 @@ killed at shutdown.
 from __future__ import annotations
 
 import logging
+import math
 import os
 import signal
 import subprocess
@@ -31,11 +44,20 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
+from typing import IO
 
 from ..config import ConfigError
+from ..protocol import bus as can_bus
+from ..protocol import secoc
+from .realtime import READY_MARK
 from .scenario import LoadedScenario
 
 log = logging.getLogger(__name__)
+
+#: exit status of ``wheelchair-sim node`` when its bus cannot be opened (not retried)
+EXIT_NO_BUS = 4
+#: a node's exit statuses that a restart cannot cure
+NOT_RETRIED = {2: "bad configuration", EXIT_NO_BUS: "cannot open its bus"}
 
 
 @dataclass
@@ -46,6 +68,30 @@ class Child:
     restarts: int = 0
     finished: bool = False  # exited 0, or given up on
     failed: bool = False
+    up: bool = False  # logged READY_MARK since its last start
+    readers: tuple[threading.Thread, ...] = ()
+
+
+def check(loaded: LoadedScenario, bus: str | None, *, duration: float | None,
+          time_scale: float, max_restarts: int = 0) -> None:
+    """What every node would refuse, refused once before any starts (a ConfigError)."""
+    if not (time_scale > 0 and math.isfinite(time_scale)):
+        raise ConfigError(f"--time-scale: must be a positive number of node seconds per wall "
+                          f"second, not {time_scale!r}")
+    if duration is not None and not duration > 0:  # NaN fails this too
+        raise ConfigError(f"--duration: must be a positive number of seconds (inf: until stopped), "
+                          f"not {duration!r}")
+    if max_restarts < 0:
+        raise ConfigError(f"--max-restarts: must be 0 or more, not {max_restarts}")
+    secoc.load_key()  # a KeyLoadError names the file or variable and what is wrong
+    can_bus.resolve(bus)  # a bad profile name or file, an unknown interface in CAN_INTERFACE
+
+
+def default_bus() -> str | None:
+    """The bus of ``launch`` when none is named: python-can's own settings when it has any
+    (every node resolves them the same way), else ``udp_multicast`` (the nodes are processes,
+    and python-can's virtual bus does not leave one)."""
+    return None if can_bus.configured_by_python_can() else can_bus.DEFAULT_PROCESS_PROFILE
 
 
 class Launcher:
@@ -57,10 +103,15 @@ class Launcher:
         if unknown:
             raise ConfigError(f"--without {', '.join(unknown)}: no such node in {loaded.source} "
                               f"(nodes: {', '.join(names)})")
+        if duration is None:
+            duration = loaded.scenario.duration
+        check(loaded, bus, duration=duration, time_scale=time_scale, max_restarts=max_restarts)
         self.loaded = loaded
         self.max_restarts, self.restart_delay = max_restarts, restart_delay
         self.keep_going, self.grace = keep_going, grace
         self._stop = threading.Event()
+        self._output = threading.Lock()  # one line at a time on the launcher's stdout and stderr
+        self._announced_up = False
         self.children = []
         for name in names:
             if name in without:
@@ -69,7 +120,7 @@ class Launcher:
                        "--scenario", loaded.source]
             if bus is not None:
                 command += ["--bus", bus]
-            if duration is not None:
+            if math.isfinite(duration):
                 command += ["--duration", str(duration)]
             if time_scale != 1.0:
                 command += ["--time-scale", str(time_scale)]
@@ -78,9 +129,49 @@ class Launcher:
     def stop(self, *_signal) -> None:
         self._stop.set()
 
+    def _say(self, text: str) -> None:
+        with self._output:
+            sys.stderr.write(f"launch: {text}\n")
+            sys.stderr.flush()
+
     def _start(self, child: Child) -> None:
-        child.process = subprocess.Popen(child.command, env=dict(os.environ, PYTHONUNBUFFERED="1"))
-        print(f"launch: {child.name} started, pid {child.process.pid}", file=sys.stderr, flush=True)
+        child.up = False
+        child.process = subprocess.Popen(child.command, env=dict(os.environ, PYTHONUNBUFFERED="1"),
+                                         stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                         text=True, errors="replace", bufsize=1)
+        child.readers = tuple(
+            threading.Thread(target=self._pass_on, args=(child, stream, out), daemon=True,
+                             name=f"launch: {child.name} {label}")
+            for stream, out, label in ((child.process.stdout, sys.stdout, "stdout"),
+                                       (child.process.stderr, sys.stderr, "stderr")))
+        for reader in child.readers:
+            reader.start()
+        self._say(f"{child.name} started, pid {child.process.pid}")
+
+    def _pass_on(self, child: Child, stream: IO[str], out: IO[str]) -> None:
+        """A child's output, line by line and whole; notes when the child is up."""
+        for line in stream:
+            if not line.endswith("\n"):
+                line += "\n"
+            with self._output:
+                out.write(line)
+                out.flush()
+            if out is sys.stderr and not child.up and READY_MARK in line:
+                child.up = True
+                self._check_all_up(child)
+        stream.close()
+
+    def _check_all_up(self, child: Child) -> None:
+        if self._announced_up:
+            self._say(f"{child.name} up again")
+        elif all(c.up for c in self.children):
+            self._announced_up = True
+            self._say(f"all {len(self.children)} nodes up ({', '.join(c.name for c in self.children)})")
+
+    def _drain(self, child: Child) -> None:
+        """Wait for a child's last lines (its summary) once it has exited."""
+        for reader in child.readers:
+            reader.join(timeout=5.0)
 
     def run(self) -> int:
         for child in self.children:
@@ -94,20 +185,25 @@ class Launcher:
                 code = child.process.poll()
                 if code is None:
                     continue
+                self._drain(child)
                 if code == 0:
                     child.finished = True
-                    print(f"launch: {child.name} finished", file=sys.stderr, flush=True)
+                    self._say(f"{child.name} finished")
+                elif code in NOT_RETRIED:
+                    child.finished = child.failed = True
+                    self._say(f"{child.name} failed (status {code}: {NOT_RETRIED[code]}); a restart "
+                              f"would fail the same way; stopping all")
+                    status = 2
+                    self._stop.set()
                 elif child.restarts < self.max_restarts:
                     child.restarts += 1
                     pending_restart[child.name] = time.monotonic() + self.restart_delay
-                    print(f"launch: {child.name} failed (status {code}); restart "
-                          f"{child.restarts} of {self.max_restarts} in {self.restart_delay} s",
-                          file=sys.stderr, flush=True)
+                    self._say(f"{child.name} failed (status {code}); restart "
+                              f"{child.restarts} of {self.max_restarts} in {self.restart_delay} s")
                 else:
                     child.finished = child.failed = True
-                    print(f"launch: {child.name} failed (status {code}), no restarts left"
-                          + ("; the others run on" if self.keep_going else "; stopping all"),
-                          file=sys.stderr, flush=True)
+                    self._say(f"{child.name} failed (status {code}), no restarts left"
+                              + ("; the others run on" if self.keep_going else "; stopping all"))
                     if not self.keep_going:
                         status = 1
                         self._stop.set()
@@ -121,6 +217,8 @@ class Launcher:
         shutdown = self._shutdown()
         if shutdown == 3:
             return 3
+        if status == 2:
+            return 2
         return 1 if status or shutdown or any(child.failed for child in self.children) else 0
 
     def _shutdown(self) -> int:
@@ -136,14 +234,16 @@ class Launcher:
                 child.process.kill()
                 child.process.wait()
                 killed += 1
-                print(f"launch: {child.name} did not stop within {self.grace} s; killed",
-                      file=sys.stderr, flush=True)
+                self._say(f"{child.name} did not stop within {self.grace} s; killed")
+            self._drain(child)
         if killed:
             return 3
         return 1 if any(child.process.returncode != 0 for child in running) else 0
 
 
 def launch(loaded: LoadedScenario, bus: str | None, **options) -> int:
+    """Check, start and supervise every node; the exit status (see the module docstring).
+    A bad option or file raises ConfigError before any node starts."""
     launcher = Launcher(loaded, bus, **options)
     previous = {sig: signal.signal(sig, launcher.stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
