@@ -13,6 +13,9 @@ from wheelchair_sim.runtime.metrics import metrics
 from wheelchair_sim.runtime.scenario import load_scenario
 
 NEUTRAL = [{"t": 0.0, "forward": 0, "turn": 0}]
+# the autonomous mode drives at its reference speed, but only while the human holds the stick
+# (fully forward: a demand of 1.67 m/s, above every reference speed the tests ask for)
+HELD = [{"t": 0.0, "forward": 0, "turn": 0}, {"t": 0.3, "forward": 1000, "turn": 0}]
 
 
 def circle(radius=2.0, laps=2, points=60):
@@ -28,7 +31,7 @@ def figure_eight(size=4.0, laps=1, points=80):
 @pytest.mark.parametrize("name, waypoints", [("circle", circle()), ("figure-eight", figure_eight())])
 def test_tracking_at_one_metre_per_second_keeps_cross_track_error_under_3_cm(name, waypoints):
     result = closed_loop({"mode": "autonomous", "waypoints": waypoints, "reference_speed": 1.0},
-                         NEUTRAL, seconds=22.0)
+                         HELD, seconds=22.0)
     path, track = WaypointPath(waypoints), truth(result)
     settled = track[track[:, 0] > 4.0]  # after pulling away onto the path
     cross_track = np.array([path.deviation(x, y) for _, x, y, _, _ in settled])
@@ -41,7 +44,7 @@ def test_tracking_at_one_metre_per_second_keeps_cross_track_error_under_3_cm(nam
 def test_no_wheel_command_breaks_the_drive_profile_whatever_the_plan_asks(tmp_path):
     zigzag = [[0, 0], [2, 1.5], [4, -1.5], [6, 1.5], [8, -1.5], [10, 0]]
     result = closed_loop({"mode": "autonomous", "waypoints": zigzag, "reference_speed": 3.0},
-                         NEUTRAL, seconds=15.0, out=tmp_path)
+                         HELD, seconds=15.0, out=tmp_path)
     profile = result.node("navigation").config.profile
     commands = wheel_commands(result.log_path)
     t, v, omega = commands.T

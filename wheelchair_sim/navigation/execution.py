@@ -9,7 +9,9 @@ layer
    paper's holonomic plan projected onto what a differential drive can do), ``ω_r = Δθ/ΔT``;
 2. asks the tracking law (:mod:`.tracking`, Kanayama 1990) for the body-frame demand
    ``(v, ω)`` that brings the measured pose onto that reference;
-3. passes the demand through the drive profile's :class:`~wheelchair_sim.drive_profile.MotionLimiter`
+3. bounds the demand by the human's (see :meth:`ExecutionLayer.step`): the speed between zero
+   and the human's demanded speed, and both channels zero when the human demands zero;
+4. passes the demand through the drive profile's :class:`~wheelchair_sim.drive_profile.MotionLimiter`
    (speed, acceleration, deceleration, jerk) — what leaves this layer never exceeds the
    profile — and turns it into left and right wheel speeds.
 
@@ -63,12 +65,24 @@ class ExecutionLayer:
     def follow(self, plan: TimedPlan) -> None:
         self.plan = plan
 
-    def step(self, t: float, pose: tuple[float, float, float]) -> tuple[float, float]:
-        """Wheel speeds (rad/s, left and right) for the measured ``pose`` at time ``t``."""
+    def step(self, t: float, pose: tuple[float, float, float],
+             human: tuple[float, float] | None = None) -> tuple[float, float]:
+        """Wheel speeds (rad/s, left and right) for the measured ``pose`` at time ``t``.
+
+        ``human``: the human's demand ``(v, ω)`` (m/s, rad/s), which bounds the tracker's: its
+        speed is held between 0 and the human's ``v`` (never faster than asked, never the other
+        way), and a demand of ``(0, 0)`` (the stick released) stops the chair within the
+        profile whatever the plan says. None: the plan alone (no human in the loop)."""
         if self.plan is None:
             return self.brake()
         x_r, y_r, theta_r, v_r, omega_r = self.plan.reference(t)
         v, omega = track(*pose, x_r, y_r, theta_r, v_r, omega_r, self.gains)
+        if human is not None:
+            v_h, omega_h = human
+            if v_h == 0.0 and omega_h == 0.0:
+                v, omega = 0.0, 0.0
+            else:
+                v = min(max(v, min(0.0, v_h)), max(0.0, v_h))
         return self._wheels(*self.limiter.step(v, omega, self.period))
 
     def brake(self, emergency: bool = False) -> tuple[float, float]:

@@ -14,12 +14,36 @@ the mode, the maneuver, ``R_a`` and the failsafe state with its cause.
 ``R_a`` is the mode knob (paper §2.1): ``autonomous`` 0.01 I, ``shared`` I, ``manual`` 1e6 I,
 or any value. The chair's pose is the estimator's: POSE + POSE_HEADING from ``pose_node_id``.
 
-**Failsafes** (each on the node's clock, each reported on STATUS with its cause, each noted):
+**The human bounds the team** (every mode, the plan whatever it is): the speed the execution
+layer commands lies between zero and the human's demanded speed (the latest stick through the
+drive profile, :func:`~wheelchair_sim.drive_profile.stick_to_velocity`): never faster than the
+human asked, never backwards when the human asks forward or stop (nor forwards when the human
+asks to reverse). A released stick (within the neutral band) is a demand of zero in both
+channels, so the chair stops within the profile's deceleration (and jerk) limit whatever the
+plan still says; the autonomous mode, too, drives only while the human holds the stick (the
+dead-man's handle of a real chair), at the plan's pace but no faster than the stick's. The
+plan may still steer (``ω``): avoiding an obstacle is the autonomous module's share.
 
-- no motion before the first good pose;
-- the JOYSTICK link not ``ok`` (stale after 50 ms by default, ``configs/protocol.yaml``)
+**Failsafes** (each on the node's clock, each reported on STATUS with its cause, each noted and
+kept in ``failsafe_events``, which go to ``metrics.json``):
+
+- no motion before the first good pose (reported at start-up as ``POSE_LINK``, "no pose yet",
+  and when it clears; POSE frames that arrive but never pair with POSE_HEADING are reported
+  as such);
+- the JOYSTICK link not ``ok`` (stale after a few periods, ``configs/protocol.yaml``)
   → brake to a stop at the profile's deceleration;
-- the POSE link not ``ok`` (a stopped estimator) → brake to a stop;
+- the POSE link not ``ok``, or no complete pose of late (a stopped estimator) → brake to a stop;
+- the WHEEL_ODOM link from the plant not ``ok`` (``ODOM_LINK``) → brake to a stop. The node
+  watches the plant's odometry itself rather than the estimator's health: the estimator keeps
+  sending POSE while it coasts, its HEARTBEAT says WARNING only every 100 ms and for any stale
+  sensor (the 2 Hz fixes, too), whereas a stale WHEEL_ODOM link shows within a few 10 ms
+  periods that the measured motion is gone: a dead plant, a cut encoder cable, a dead gateway.
+  The same frames give the measured wheel speeds for the next failsafe;
+- ``BLOCKED``: a wheel commanded to turn (at least ``blocked.min_wheel_speed``) turns at less
+  than ``blocked.ratio`` of its command for ``blocked.after`` seconds (wheel speeds measured
+  from WHEEL_ODOM's encoder counts) → brake to a stop. It latches: the chair stands and the
+  stick must come back to neutral, after which the human may drive again (backing away from
+  the obstacle; pushing into it again trips it again);
 - a required peer (by default the plant and the estimator) offline → brake to a stop;
 - ESTOP from any node → stop at the emergency deceleration;
 - after any failsafe the chair moves again only when the cause is gone, the chair stands,
@@ -44,11 +68,26 @@ from ..navigation.tracking import TrackingGains
 from ..protocol import LinkState, dbc
 from ..protocol.heartbeat import PeerState
 from ..protocol.messages import (DriveMode, EmergencyStop, Failsafe, FailsafeCause, Joystick,
-                                 Maneuver, NodeType, Status, WheelCommand, WheelMode)
+                                 Maneuver, NodeType, Status, WheelCommand, WheelMode,
+                                 WheelOdometry)
 from .base import Node, RunContext
 from .pose_pairing import PosePairing
 
 Point = tuple[float, float]
+
+
+class BlockedDetection(Strict):
+    """When commanded wheels that do not turn count as a blocked chair (failsafe ``BLOCKED``).
+
+    The defaults: a wheel commanded at 1 rad/s or more (0.17 m/s at the rim) that turns at less
+    than a quarter of that for half a second. The motors follow a command within the profile's
+    acceleration in well under 0.1 s, so only a stall lasts that long."""
+
+    min_wheel_speed: pydantic.PositiveFloat = pydantic.Field(1.0, description="rad/s commanded")
+    ratio: pydantic.confloat(gt=0.0, lt=1.0) = pydantic.Field(
+        0.25, description="measured / commanded below which a wheel counts as stalled")
+    after: pydantic.PositiveFloat = pydantic.Field(0.5, description="s of stall before the failsafe")
+    ticks_per_rev: pydantic.PositiveInt = pydantic.Field(4096, description="encoder counts per wheel turn")
 
 
 class NavigationConfig(Strict):
@@ -65,6 +104,10 @@ class NavigationConfig(Strict):
     profile: DriveProfile = DriveProfile()
     tracking: TrackingGains = TrackingGains()
     pose_node_id: pydantic.conint(ge=1, le=127) = 4
+    odometry_node_id: pydantic.conint(ge=1, le=127) | None = pydantic.Field(
+        3, description="the node whose WHEEL_ODOM shows the wheels turn (the plant); None: no "
+                       "ODOM_LINK and BLOCKED failsafes")
+    blocked: BlockedDetection = BlockedDetection()
     joystick_node_id: pydantic.conint(ge=1, le=127) | None = None
     required_nodes: tuple[pydantic.conint(ge=1, le=127), ...] = pydantic.Field(
         (3, 4), description="peers without which the chair must not move (plant, estimator)")
@@ -96,7 +139,7 @@ class Trace:
 
 class NavigationNode(Node):
     node_type = NodeType.NAVIGATION
-    subscribes = ("JOYSTICK", "POSE", "POSE_HEADING")
+    subscribes = ("JOYSTICK", "POSE", "POSE_HEADING", "WHEEL_ODOM")
     sends_commands = ("WHEEL_CMD",)
     Config = NavigationConfig
 
@@ -112,6 +155,14 @@ class NavigationNode(Node):
         self.execution = ExecutionLayer(c.profile, c.tracking, self.period)
         self.poses = PosePairing()
         self.pose: np.ndarray | None = None
+        self._pose_time = -math.inf  # node clock of the latest complete pose, s
+        self._pose_stale_after = self.receiver.timeouts(catalog.by_name["POSE"]).stale_after
+        self._unpaired_reported = False
+        self._odometry: tuple[float, int, int] | None = None  # (time s, left, right ticks)
+        self.wheel_speeds: tuple[float, float] | None = None  # measured, rad/s (left, right)
+        self._commanded = (0.0, 0.0)  # the last WHEEL_CMD sent, rad/s
+        self._stalled_since: float | None = None
+        self.blocked = False
         self.stick: Joystick | None = None
         self.joystick_id = c.joystick_node_id
         self.cause = FailsafeCause.POSE_LINK  # no motion before the first good pose
@@ -123,9 +174,15 @@ class NavigationNode(Node):
         self._human_limiter = MotionLimiter(c.profile)
         self._pace = MotionLimiter(c.profile)  # the reference's speed, as the chair can follow it
         self.resyncs = 0
+        self._afresh = True  # the next plan starts from the measured pose
         self.every(c.sequencer_period, self._sequence, "sequencer")
         self.every(self.period, self._execute, "execution")
         self.every(catalog.by_name["STATUS"].cycle_time, self._status, "status")
+
+    def start(self) -> None:
+        super().start()
+        self.note(f"failsafe: {self.cause.name}; no pose yet, the chair holds")
+        self.failsafe_events.append((self.clock(), self.cause.name, "no pose yet"))
 
     # -- input -------------------------------------------------------------------------------
 
@@ -140,10 +197,28 @@ class NavigationNode(Node):
                 self.joystick_id = received.node_id
             if received.node_id == self.joystick_id:
                 self.stick = message
+        elif isinstance(message, WheelOdometry):
+            if received.node_id == self.config.odometry_node_id:
+                self._measure_wheels(message)
         elif received.node_id == self.config.pose_node_id:
             pose = self.poses.add(received)
             if pose is not None:
                 self.pose = np.array([pose.x, pose.y, pose.theta])
+                self._pose_time = self.clock()
+
+    def _measure_wheels(self, odometry: WheelOdometry) -> None:
+        """Wheel speeds (rad/s) from two encoder readings, differences modulo 2**24."""
+        now, modulus = self.clock(), WheelOdometry.TICK_MODULUS
+        if self._odometry is not None:
+            then, left, right = self._odometry
+            dt = now - then
+            if dt > 0:
+                radians = 2 * math.pi / self.config.blocked.ticks_per_rev / dt
+                half = modulus // 2
+                self.wheel_speeds = tuple(
+                    ((new - old + half) % modulus - half) * radians
+                    for new, old in ((odometry.left_ticks, left), (odometry.right_ticks, right)))
+        self._odometry = (now, odometry.left_ticks, odometry.right_ticks)
 
     def _human_demand(self) -> tuple[float, float]:
         if self.stick is None:
@@ -159,8 +234,14 @@ class NavigationNode(Node):
         """What forbids motion now (NONE if nothing)."""
         if self.estop:
             return FailsafeCause.ESTOP
-        if not self._link_ok(self.config.pose_node_id, "POSE") or self.pose is None:
+        if (not self._link_ok(self.config.pose_node_id, "POSE")
+                or self.clock() - self._pose_time > self._pose_stale_after):
             return FailsafeCause.POSE_LINK
+        odometry = self.config.odometry_node_id
+        if odometry is not None and not self._link_ok(odometry, "WHEEL_ODOM"):
+            return FailsafeCause.ODOM_LINK
+        if self.blocked:
+            return FailsafeCause.BLOCKED
         if not self._link_ok(self.joystick_id, "JOYSTICK"):
             return FailsafeCause.JOYSTICK_LINK
         for node_id in self.config.required_nodes:
@@ -171,11 +252,46 @@ class NavigationNode(Node):
     def _neutral(self) -> bool:
         return self.stick is not None and stick_is_neutral(self.stick.forward, self.stick.turn)
 
+    def _check_blocked(self, now: float) -> None:
+        """Latch ``blocked`` when a commanded wheel has not turned for ``blocked.after`` s."""
+        b = self.config.blocked
+        if self.wheel_speeds is None or self.cause is not FailsafeCause.NONE:
+            self._stalled_since = None
+            return
+        stalled = any(abs(command) >= b.min_wheel_speed and measured * math.copysign(1, command)
+                      < b.ratio * abs(command)
+                      for command, measured in zip(self._commanded, self.wheel_speeds))
+        if not stalled:
+            self._stalled_since = None
+        elif self._stalled_since is None:
+            self._stalled_since = now
+        elif now - self._stalled_since >= b.after:
+            self.blocked = True
+            self._stalled_since = None
+            left, right = self.wheel_speeds
+            self.note(f"blocked: wheels commanded {self._commanded[0]:.2f}, {self._commanded[1]:.2f}"
+                      f" rad/s turn at {left:.2f}, {right:.2f} rad/s")
+
+    def _report_unpaired(self) -> None:
+        """POSE frames that come but never make a pose: say so once (the cause is POSE_LINK)."""
+        if (not self._unpaired_reported and self.poses.paired == 0 and self.poses.unpaired >= 10
+                and self._link_ok(self.config.pose_node_id, "POSE")):
+            self._unpaired_reported = True
+            self.note(f"POSE and POSE_HEADING from node {self.config.pose_node_id} arrive but do "
+                      f"not pair ({self.poses.unpaired} halves dropped): no pose")
+            self.failsafe_events.append((self.clock(), FailsafeCause.POSE_LINK.name,
+                                         "pose frames do not pair"))
+
     def _update_failsafe(self) -> None:
         if self.estop and self.execution.stopped and self._neutral():
             self.estop = False  # an ESTOP holds until the chair stands and the stick is released
-        hazard = self._hazard()
         now = self.clock()
+        self._check_blocked(now)
+        if self.blocked and self.cause is FailsafeCause.BLOCKED and self.execution.stopped and self._neutral():
+            self.blocked = False  # the human may drive on (away from what blocked the chair)
+        hazard = self._hazard()
+        if self.cause is FailsafeCause.POSE_LINK:
+            self._report_unpaired()
         if hazard is not FailsafeCause.NONE and hazard is not self.cause:
             if self.cause is FailsafeCause.NONE:
                 self.note(f"failsafe: {hazard.name}; braking")
@@ -209,6 +325,12 @@ class NavigationNode(Node):
             self._pace = MotionLimiter(self.config.profile)
             self._human_limiter = MotionLimiter(self.config.profile)
             return
+        if self._neutral():
+            # the human holds the chair: no plan runs on ahead of it (it would wind the tracker
+            # up against a chair that stands); the next push is planned from the measured pose
+            self._pace = MotionLimiter(self.config.profile)
+            self._afresh = True
+            return
         c = self.config
         now = self.clock()
         x0 = self._plan_state(now)
@@ -228,7 +350,9 @@ class NavigationNode(Node):
     def _plan_state(self, now: float) -> np.ndarray:
         """Where the current plan has the chair now, or the measured pose to start afresh."""
         plan = self.execution.plan
-        if plan is not None:
+        if self._afresh:
+            self._afresh = False
+        elif plan is not None:
             planned = np.array(plan.reference(now)[:3])
             off = float(np.hypot(*(planned[:2] - self.pose[:2])))
             turned = abs(math.remainder(planned[2] - self.pose[2], 2 * math.pi))
@@ -242,12 +366,14 @@ class NavigationNode(Node):
         self._update_failsafe()
         now = self.clock()
         if self.cause is FailsafeCause.NONE and self.execution.plan is not None:
-            left, right = self.execution.step(now, tuple(self.pose))
+            demand = (0.0, 0.0) if self._neutral() else self._human_demand()
+            left, right = self.execution.step(now, tuple(self.pose), human=demand)
             reference = self.execution.plan.reference(now)[:2]
         else:
             left, right = self.execution.brake(emergency=self.cause is FailsafeCause.ESTOP)
             reference = None
         self.send(WheelCommand(left, right, WheelMode.DRIVE))
+        self._commanded = (left, right)
         self._advance_human()
         self.trace.append(Trace(now, reference, (float(self._human[0]), float(self._human[1])),
                                 self.failsafe))
