@@ -159,7 +159,7 @@ def test_a_receiver_that_lost_many_frames_catches_up_at_the_next_sync():
 
 def test_sync_frames_are_sent_once_per_period_and_only_with_a_key():
     sender = nav()
-    assert {frame.arbitration_id for frame in sender.due_sync_frames(0.0)} == {0x600 | NAV}
+    assert {frame.arbitration_id for frame in sender.due_sync_frames(0.0)} == {0x000 | NAV}
     assert len(sender.sync_frames()) == 2  # ESTOP (every node) and WHEEL_CMD
     assert sender.due_sync_frames(0.5) == []
     assert len(sender.due_sync_frames(1.0)) == 2

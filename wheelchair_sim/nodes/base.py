@@ -16,7 +16,9 @@ scenario file (see ``nodes.registry``). A node
 - gets its time only from the **injected clock** it was built with (seconds, a callable): the
   lockstep runner's simulated clock or the wall clock, the node cannot tell which;
 - beats its HEARTBEAT, keeps its peers' node table, sends SecOC freshness syncs when it has a
-  key, and reports link statistics, all here, so no node re-implements them.
+  key, and reports link statistics, all here, so no node re-implements them;
+- notices a link under attack (a burst of BAD_MAC rejections, see ``LinkMonitor.under_attack``):
+  it notes it once per burst and its HEARTBEAT health is at least WARNING while it lasts.
 
 A node never raises out of :meth:`handle` or :meth:`run_due`: a frame that fails the checks is
 counted and dropped, a message its handler cannot take (a bug, a NaN) is counted in
@@ -24,6 +26,7 @@ counted and dropped, a message its handler cannot take (a bug, a NaN) is counted
 """
 from __future__ import annotations
 
+import dataclasses
 import heapq
 import logging
 import math
@@ -36,7 +39,7 @@ import can
 from ..protocol import EncodeError, Received, Receiver, Rejected, Transmitter
 from ..protocol import dbc, secoc
 from ..protocol.heartbeat import HeartbeatSender, NodeTable, PeerState
-from ..protocol.messages import Heartbeat, NodeState, NodeType
+from ..protocol.messages import Health, Heartbeat, NodeState, NodeType
 from ..protocol.settings import ProtocolSettings
 from ..world import World
 
@@ -115,6 +118,9 @@ class Node:
     sends_commands: ClassVar[tuple[str, ...]] = ()
     #: how often the node table is checked for peers going stale or offline, s
     PEER_CHECK_PERIOD: ClassVar[float] = 0.1
+    #: s; a link's attack is noted again only this long after its last note (a flapping alarm
+    #: must not flood the log)
+    ATTACK_NOTE_INTERVAL: ClassVar[float] = 10.0
 
     def __init__(self, name: str, node_id: int, context: RunContext) -> None:
         if not 1 <= node_id <= dbc.NODE_MASK:
@@ -133,6 +139,8 @@ class Node:
         self.peers = NodeTable(clock, self.settings.heartbeat)
         self.stats = NodeStats()
         self._peer_states: dict[int, PeerState] = {}
+        self.links_under_attack: set[tuple[int, str]] = set()  # (node id, message) now
+        self._attack_noted: dict[tuple[int, str], float] = {}  # when each was last noted
         self._outbox: list[can.Message] = []
         self._tasks: list[Task] = []
         self._due: list[tuple[float, int, Task]] = []  # heap: (next due, registration, task)
@@ -260,9 +268,12 @@ class Node:
     def _beat(self) -> None:
         beat = self.heartbeat.due()
         if beat is not None:
+            if self.links_under_attack and beat.health < Health.WARNING:
+                beat = dataclasses.replace(beat, health=Health.WARNING)
             self.send(beat)
         for frame in self.transmitter.due_sync_frames(self.clock()):
             self._outbox.append(frame)
+            self.stats.sent += 1
 
     def _check_peers(self) -> None:
         for node_id, state in self.peers.states().items():
@@ -271,6 +282,21 @@ class Node:
                 self.note(f"peer {node_id} ({peer.node_type.name.lower()}) {state.value}")
                 self._peer_states[node_id] = state
                 self.on_peer_change(node_id, state)
+        self._check_attacks()
+
+    def _check_attacks(self) -> None:
+        """Links with a burst of BAD_MAC rejections: noted once per burst (at most once per
+        ``ATTACK_NOTE_INTERVAL`` per link), and the HEARTBEAT's health WARNING while any lasts."""
+        now = self.clock()
+        attacked = {link for link, monitor in self.receiver.links.items() if monitor.under_attack}
+        alarm = self.settings.bad_mac_alarm
+        for node_id, message in sorted(attacked - self.links_under_attack):
+            last = self._attack_noted.get((node_id, message))
+            if last is None or now - last >= self.ATTACK_NOTE_INTERVAL:
+                self._attack_noted[(node_id, message)] = now
+                self.note(f"link {message} from node {node_id} under attack or on a wrong key: "
+                          f"{alarm.count} or more bad MACs within {alarm.window:g} s")
+        self.links_under_attack = attacked
 
     def _log_once(self, kind: str, text: str) -> None:
         if kind not in self._logged_errors:
