@@ -118,6 +118,7 @@ def test_two_processes_exchange_frames_over_udp_multicast_in_their_own_network_n
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
     assert report["commands"] == [round(0.1 * i, 3) for i in range(20)]
-    # The replayed first frame is 13 counter steps behind (stale); the forgery fails its MAC.
-    assert report["rejections"] == {"STALE": 1, "BAD_MAC": 1}
+    # The replayed first frame is rebuilt to a newer freshness than it was sent with, so its MAC
+    # fails, as the forgery's does (docs/protocol.md, "BAD_MAC").
+    assert report["rejections"] == {"BAD_MAC": 2}
     assert report["heartbeats"] == 10 and report["wheel_cmd_lost"] == 0
