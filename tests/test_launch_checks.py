@@ -1,0 +1,96 @@
+"""``wheelchair-sim launch`` before and around its nodes: what it refuses before any node starts,
+which bus and duration it gives them, which failures it does not retry, and how it passes their
+output on (no network needed: the nodes here never reach a bus, or are stand-ins)."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from wheelchair_sim.runtime import launch as launching
+from wheelchair_sim.runtime.scenario import load_scenario
+
+PROJECT = Path(__file__).resolve().parents[1]
+CAN_VARIABLES = ("CAN_INTERFACE", "CAN_CHANNEL", "CAN_BITRATE", "CAN_CONFIG")
+
+
+@pytest.fixture(autouse=True)
+def no_can_settings(monkeypatch, tmp_path):
+    for name in CAN_VARIABLES + ("WHEELCHAIR_SIM_CAN_KEY", "WHEELCHAIR_SIM_CAN_KEY_FILE"):
+        monkeypatch.delenv(name, raising=False)
+    monkeypatch.setenv("HOME", str(tmp_path))  # no ~/.canrc of the user's
+
+
+def launch(*options: str, env: dict | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "wheelchair_sim.cli", "launch", *options],
+                          capture_output=True, text=True, cwd=PROJECT, timeout=120,
+                          env=dict(os.environ, **(env or {})))
+
+
+@pytest.mark.parametrize("options, env, complaint", [
+    (["--bus", "nosuch"], {}, "no bus profile 'nosuch'; shipped profiles: can0, pcan, udp_multicast"),
+    (["--time-scale", "0"], {}, "--time-scale: must be a positive number"),
+    (["--time-scale", "nan"], {}, "--time-scale: must be a positive number"),
+    (["--duration", "-1"], {}, "--duration: must be a positive number of seconds"),
+    ([], {"WHEELCHAIR_SIM_CAN_KEY": "not hex"}, "environment variable WHEELCHAIR_SIM_CAN_KEY: a key must be hexadecimal"),
+    ([], {"WHEELCHAIR_SIM_CAN_KEY_FILE": "/nonexistent/can.key"}, "/nonexistent/can.key: key file not found"),
+    ([], {"CAN_INTERFACE": "sockectan"}, "CAN_INTERFACE / CAN_CONFIG: unknown python-can interface 'sockectan'"),
+])
+def test_a_bad_option_key_or_bus_is_refused_before_any_node_starts(options, env, complaint):
+    done = launch("joystick_drive", *options, env=env)
+    assert done.returncode == 2, done.stderr
+    assert f"wheelchair-sim: error: {complaint}" in done.stderr
+    assert "started" not in done.stderr and done.stdout == ""
+
+
+def test_a_node_that_cannot_open_its_bus_is_not_retried_and_the_launch_exits_2(tmp_path):
+    profile = tmp_path / "absent.yaml"
+    profile.write_text("interface: socketcan\nchannel: vcan-absent\n")  # valid, but no such device
+    done = launch("joystick_drive", "--bus", str(profile))
+    assert done.returncode == 2, done.stderr
+    assert "cannot open CAN interface 'socketcan' channel 'vcan-absent'" in done.stderr
+    assert "(status 4: cannot open its bus); a restart would fail the same way" in done.stderr
+    assert "restart 1 of" not in done.stderr
+
+
+def test_the_bus_is_python_cans_own_setting_else_udp_multicast(tmp_path):
+    assert launching.default_bus() == "udp_multicast"  # python-can's virtual bus is in-process
+    (tmp_path / ".canrc").write_text("[default]\ninterface = socketcan\nchannel = vcan3\n")
+    assert launching.default_bus() is None  # so every node resolves python-can's settings itself
+    loaded = load_scenario("joystick_drive")
+    command = launching.Launcher(loaded, None).children[0].command
+    assert "--bus" not in command
+
+
+def test_each_node_runs_the_scenarios_duration_unless_told_otherwise():
+    loaded = load_scenario("joystick_drive")  # duration: 10.0
+    commands = [child.command for child in launching.Launcher(loaded, "udp_multicast").children]
+    assert all(command[command.index("--duration") + 1] == "10.0" for command in commands)
+    until_stopped = launching.Launcher(loaded, "udp_multicast", duration=float("inf")).children
+    assert all("--duration" not in child.command for child in until_stopped)
+
+
+# Three stand-in nodes write a long JSON summary in small pieces at once, as a node's print did.
+STAND_IN = """
+import json, os, sys
+name = sys.argv[1]
+sys.stderr.write(f"{name}: node 1 on the bus and running (stand-in)\\n"); sys.stderr.flush()
+text = json.dumps({"node": name, "links": {f"link {i}": "x" * 40 for i in range(300)}}) + "\\n"
+for start in range(0, len(text), 7):
+    os.write(1, text[start:start + 7].encode())
+"""
+
+
+def test_the_nodes_summaries_are_passed_on_whole_one_per_line(capfd):
+    loaded = load_scenario("joystick_drive")
+    launcher = launching.Launcher(loaded, "udp_multicast", restart_delay=0.0)
+    for child in launcher.children:
+        child.command = [sys.executable, "-c", STAND_IN, child.name]
+    assert launcher.run() == 0
+    out, err = capfd.readouterr()
+    summaries = [json.loads(line) for line in out.splitlines()]
+    assert sorted(s["node"] for s in summaries) == ["drive", "joystick", "plant"]
+    assert all(len(s["links"]) == 300 for s in summaries)
+    assert "launch: all 3 nodes up (plant, drive, joystick)" in err
