@@ -32,6 +32,7 @@ def test_a_wall_is_a_box_between_its_ends():
      "obstacles.0.size.1", "greater than 0"),
     ("obstacles:\n  - {type: box, name: a, x: 1, y: 0, size: [1, 1]}\n",
      "obstacles.0.size.2", "Field required"),
+    ("obstacles:\n  - {type: box, name: a, x: 1, y: 0}\n", "obstacles.0.size", "Field required"),
     ("obstacles:\n  - {type: sphere, name: a, x: 1, y: 0}\n", "obstacles.0", "does not match any of"),
     ("obstacles:\n  - {type: cylinder, name: a, x: .nan, y: 0, radius: 1, height: 1}\n",
      "obstacles.0.x", "finite number"),
@@ -66,3 +67,10 @@ def test_a_missing_world_file_is_named(tmp_path):
 
 def test_an_empty_world_file_is_an_empty_world(tmp_path):
     assert load_world(write(tmp_path, "")).obstacles == ()
+
+
+def test_a_world_file_that_is_not_utf8_is_named(tmp_path):
+    path = tmp_path / "world.yaml"
+    path.write_bytes(b"floor: {friction: 0.8}\n# salle \xe0 manger\n")
+    with pytest.raises(ConfigError, match=rf"{path}: not UTF-8 text \(byte 0xe0 at line 2, "):
+        load_world(path)

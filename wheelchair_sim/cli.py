@@ -272,7 +272,7 @@ def parser() -> argparse.ArgumentParser:
     drive = commands.add_parser("drive", help="drive the chair through a scripted manoeuvre")
     drive.add_argument("world", nargs="?", help=f"world file (default: configs/{DEFAULT_WORLD})")
     drive.add_argument("--manoeuvre", help=f"manoeuvre file (default: configs/{DEFAULT_MANOEUVRE})")
-    drive.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    drive.add_argument("--seed", type=_seed, default=0, help="seed of the sensor noise (0 or more)")
     drive.add_argument("--png", help="write a picture of the end of the run here")
     drive.add_argument("--gui", action="store_true", help="show pybullet's window")
     drive.set_defaults(run=_drive)
