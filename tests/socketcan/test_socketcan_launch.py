@@ -52,6 +52,7 @@ nodes:
         - {{t: {PUSH}, forward: 600, turn: 0}}  # 1.0 m/s ahead
 """
 WHEEL_RADIUS = 0.17  # m
+PHYSICS_STEP = 1 / 240  # s, the plant's physics period: the world time one skipped step costs
 
 
 def lines_of(stream, into: queue.Queue) -> None:
@@ -124,16 +125,24 @@ def test_launch_on_vcan0_drives_as_commanded_and_stops_when_the_joystick_dies(vc
     assert len(commands) > 200 and len(odometry) > 200
 
     # as commanded: just before the kill the stick held forward 600 (1.0 m/s straight ahead),
-    # the drive asked for that (its 1 m/s² ramp done) and the wheels turned at it
+    # the drive asked for that (its 1 m/s² ramp done) and the wheels turned at it. The wheel
+    # speed is taken over the odometry of the last node-second before the kill, in node time
+    # (wall time × SCALE); a starved plant sends fewer frames (the speed is taken over those it
+    # sent) and its physics may skip steps it could not make up, which slows its world: the
+    # tolerance grows by the world time the plant's own missed deadlines may have cost.
     before = [c for t, c in commands if recorder_time - 0.5 / SCALE < t < recorder_time]
     assert before and all(c.left == pytest.approx(1.0 / WHEEL_RADIUS, rel=0.05) and
                           c.right == pytest.approx(c.left, rel=0.02) for c in before)
-    window = [(t, o) for t, o in odometry if recorder_time - 0.5 / SCALE < t < recorder_time]
+    window = [(t, o) for t, o in odometry if recorder_time - 1.0 / SCALE < t < recorder_time]
+    plant = summaries["plant"]
+    assert len(window) >= 2, f"{len(window)} odometry frames in the last node-second (50 Hz): {plant}"
     (t0, first), (t1, last) = window[0], window[-1]
     node_seconds = (t1 - t0) * SCALE
+    assert node_seconds >= 0.5, f"odometry over {node_seconds:.2f} node-seconds only: {plant}"
+    world_lost = min(plant["missed_deadlines"] * PHYSICS_STEP, node_seconds) / node_seconds
     for side in ("left_ticks", "right_ticks"):
         speed = (getattr(last, side) - getattr(first, side)) / TICKS_PER_RAD / node_seconds
-        assert speed * WHEEL_RADIUS == pytest.approx(1.0, rel=0.15), side
+        assert 0.85 * (1 - world_lost) <= speed * WHEEL_RADIUS <= 1.15, (side, speed, world_lost)
 
     # stopped: the drive brakes to zero, and in the last node-second no wheel turns
     end = commands[-1][0]
