@@ -9,7 +9,11 @@
     wheelchair-sim urdf [--spec FILE] [--output FILE]
 
 A bad file or value is reported on stderr as ``wheelchair-sim: error: ...`` naming the file and
-the field, with exit status 2; nothing runs.
+the field, with exit status 2; nothing runs. An output folder that cannot be written is refused
+before a run starts. With a key configured (``WHEELCHAIR_SIM_CAN_KEY_FILE`` or
+``WHEELCHAIR_SIM_CAN_KEY``), ``run`` and ``replay`` are keyed: SecOC MACs and SECOC_SYNC on the
+bus, from a fixed freshness start so the log still repeats; the printout gives the key's
+fingerprint, never the key.
 """
 from __future__ import annotations
 

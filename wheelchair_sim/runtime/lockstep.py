@@ -14,7 +14,10 @@ can, and one scenario with one seed gives one bus log, frame for frame:
   tasks due, then the scenario's node order, then the order things were queued), never by
   chance;
 - every frame on the wire is written to the bus log through python-can's writers, stamped
-  with the simulated time it finished.
+  with the simulated time it finished; frames still waiting for the wire, on it, or delayed
+  in an impairment when the run ends are counted in ``summary.json`` (``unsent_at_end``);
+- with a key, every link's SecOC freshness starts at :data:`FRESHNESS_START`, so a keyed run
+  repeats frame for frame too; every random stream is drawn as :mod:`.seeds` says.
 """
 from __future__ import annotations
 
