@@ -99,22 +99,25 @@ def neutral_stick(clock) -> ScriptedJoystick:
 
 def test_a_node_on_the_virtual_bus_talks_to_another_process_worth_of_node():
     """Two runners on python-can's virtual bus (threads here, processes in test_launch)."""
-    drive = drive_node()
-    run_together([neutral_stick(WallClock()), drive], "test_realtime_virtual", 1.5)
+    drive, stick = drive_node(), neutral_stick(WallClock())
+    run_together([stick, drive], "test_realtime_virtual", 1.5)
     link = drive.receiver.link(2, "JOYSTICK")
-    assert link.received > 100 and link.lost == 0
+    # 100 Hz for 1.5 s, less what the stick's own missed deadlines skipped on a loaded machine
+    assert link.received > 100 - stick.stats.missed_deadlines and link.lost == 0
     assert "ready: joystick at neutral" in [event.text for event in drive.stats.events]
 
 
 def test_a_time_scale_runs_the_node_in_its_own_seconds():
     """At scale 4 a node lives four of its seconds per wall second; its periods hold in its time."""
-    listener = ManualDrive("drive", 1, RunContext(WallClock(4.0)))
-    runners = run_together([listener, neutral_stick(WallClock(4.0))], "test_realtime_scaled", 4.0)
+    listener, stick = ManualDrive("drive", 1, RunContext(WallClock(4.0))), neutral_stick(WallClock(4.0))
+    runners = run_together([listener, stick], "test_realtime_scaled", 4.0)
     summary = runners[1].summary()
     assert summary["uptime_s"] >= 4.0
-    # 100 Hz of node time (about 400 frames), not of wall time (100); a loaded machine may add
-    # or drop a frame at either end of the run
-    assert 380 <= listener.receiver.link(2, "JOYSTICK").received <= 410
+    # 100 Hz of node time (about 400 frames), not of wall time (100); the runs the stick
+    # skipped (its missed deadlines) are missing, and the two runners' ends are apart by a few
+    # frames; a scale ignored would give about 100
+    expected = 400 - stick.stats.missed_deadlines
+    assert expected - 20 <= listener.receiver.link(2, "JOYSTICK").received <= 410
     with pytest.raises(ValueError, match="time scale must be a positive number"):
         WallClock(0.0)
 
