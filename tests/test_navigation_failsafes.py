@@ -9,8 +9,9 @@ import pytest
 
 from navigation_support import closed_loop, decoded, travelled_after, truth, wheel_commands
 from wheelchair_sim.drive_profile import stick_to_velocity
-from wheelchair_sim.protocol import dbc
-from wheelchair_sim.protocol.messages import Failsafe, FailsafeCause
+from wheelchair_sim.nodes.pose_pairing import PosePairing
+from wheelchair_sim.protocol import Received, dbc
+from wheelchair_sim.protocol.messages import Failsafe, FailsafeCause, Pose, PoseHeading
 from wheelchair_sim.runtime.lockstep import run_scenario
 from wheelchair_sim.runtime.metrics import metrics
 from wheelchair_sim.runtime.scenario import load_scenario
@@ -237,3 +238,40 @@ def test_pose_frames_that_never_pair_are_reported_and_the_chair_holds(tmp_path):
     assert any("do not pair" in e.text for e in navigation.stats.events)
     status = [m for _, m in decoded(result.log_path, "STATUS")]
     assert all(m.failsafe_cause is FailsafeCause.POSE_LINK for m in status)
+
+
+def halves(node_id: int, counter: int, x: float) -> tuple[Received, Received]:
+    """POSE and POSE_HEADING of one tick, as a receiver hands them over."""
+    pose = Received(Pose(x, 0.0), node_id, 0x300 | node_id, 0.0, counter, 0)
+    heading = Received(PoseHeading(0.1 * x, 0.01, 0.01, 0.001), node_id, 0x380 | node_id, 0.0, counter, 0)
+    return pose, heading
+
+
+def test_pairing_waits_for_a_late_half_and_drops_the_halves_older_than_a_completed_pair():
+    pairing = PosePairing(window=4)
+    frames = [halves(4, counter % 16, float(counter)) for counter in range(14, 20)]
+    completed = []
+    # every POSE_HEADING comes 1.5 periods before its POSE (counters 14, 15, 0, 1, ... wrap)
+    for k in range(len(frames)):
+        if k >= 2:
+            completed.append(pairing.add(frames[k - 2][0]))
+        completed.append(pairing.add(frames[k][1]))
+    poses = [p for p in completed if p is not None]
+    assert [p.x for p in poses] == [14.0, 15.0, 16.0, 17.0]
+    assert all(p.theta == pytest.approx(0.1 * p.x) for p in poses)
+    assert pairing.unpaired == 0
+    # a POSE whose heading was lost, then a newer whole pair: the orphan is dropped, counted
+    orphan, _ = halves(4, 5, 50.0)
+    pose, heading = halves(4, 6, 60.0)
+    assert pairing.add(orphan) is None and pairing.add(pose) is None
+    assert pairing.add(heading).x == 60.0
+    assert pairing.unpaired == 1 + 2  # the orphan, and the two headings (18, 19) never matched
+
+
+def test_pairing_keeps_at_most_its_window_of_pending_halves():
+    pairing = PosePairing(window=4)
+    for counter in range(10):
+        assert pairing.add(halves(4, counter, 1.0)[0]) is None  # headings never come
+    assert pairing.unpaired == 6
+    with pytest.raises(ValueError, match="window must be 1..8"):
+        PosePairing(window=9)
