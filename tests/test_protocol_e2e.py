@@ -109,6 +109,16 @@ def test_past_sixteen_periods_the_loss_is_estimated_from_the_age():
     assert result.accepted and result.lost_before == 39
 
 
+def test_fifteen_lost_frames_bring_the_counter_round_to_the_same_value_and_are_loss():
+    clock = ManualClock()
+    receiver = Receiver(clock)
+    frames = stream(20)
+    assert receiver.receive(frames[0]).accepted
+    clock.advance(0.16)
+    result = receiver.receive(frames[16])  # counter 0 again, but 160 ms on: not a replay
+    assert result.accepted and result.lost_before == 15
+
+
 def test_a_jump_the_age_does_not_explain_is_stale_and_costs_no_good_frame():
     clock = ManualClock()
     receiver = Receiver(clock, settings=ProtocolSettings(max_counter_jump=3))

@@ -91,8 +91,9 @@ def test_the_shipped_settings_load_and_set_the_command_watchdogs():
     shipped = protocol_settings.load()
     receiver = Receiver(ManualClock(), settings=shipped)
     joystick = receiver.link(2, "JOYSTICK").timeouts
-    assert joystick == LinkTimeouts(stale_after=0.05, lost_after=0.5)
-    assert receiver.link(4, "POSE").timeouts == LinkTimeouts(0.02 * shipped.stale_after_periods, shipped.lost_after)
+    assert joystick == LinkTimeouts(stale_after=0.075, lost_after=0.5)  # 7 frames lost in a row
+    assert receiver.link(4, "POSE").timeouts == LinkTimeouts(0.085, shipped.lost_after)  # 4 lost poses
+    assert receiver.link(1, "STATUS").timeouts == LinkTimeouts(0.1 * shipped.stale_after_periods, shipped.lost_after)
     assert receiver.link(1, "ESTOP").timeouts == LinkTimeouts(shipped.lost_after, shipped.lost_after)
 
 

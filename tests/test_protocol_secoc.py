@@ -239,3 +239,19 @@ def test_a_key_never_shows_in_reprs_logs_or_pickles(caplog):
     assert KEY.fingerprint in repr(KEY)
     with pytest.raises(TypeError):
         pickle.dumps(KEY)
+
+
+@pytest.mark.parametrize("lost", [3, 15, 16, 40])
+def test_with_a_key_the_mac_tells_loss_from_a_replay_whatever_the_gap(lost):
+    clock = ManualClock()
+    sender = nav()
+    receiver = synced_receiver(sender, clock)
+    captured = drive(receiver, sender, 1, clock) and sender.encode(m.WheelCommand(3.0, 3.0))
+    assert receiver.receive(captured).accepted
+    for _ in range(lost):
+        sender.encode(m.WheelCommand(0.0, 0.0))
+    clock.advance(0.01 * (lost + 1))
+    replay = receiver.receive(captured)  # the old frame, rebuilt to a newer freshness
+    assert replay.reason in (Reason.BAD_MAC, Reason.REPLAYED)
+    result = receiver.receive(sender.encode(m.WheelCommand(1.0, 1.0)))
+    assert result.accepted and result.lost_before == lost

@@ -294,16 +294,17 @@ class Receiver:
             link.last_counter, link.candidate = counter, None  # first frame, or first after the link was lost
             return 0
         step = e2e.counter_delta(counter, last)
-        if step == 0:
-            return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, f"counter {counter} again")
         window = self._window(spec, link)
-        if step <= window:
+        if step == 0 and window < e2e.COUNTER_MODULUS:
+            return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, f"counter {counter} again")
+        if 0 < step <= window or window >= e2e.COUNTER_MODULUS:
             link.last_counter, link.candidate = counter, None
             if window < e2e.COUNTER_MODULUS:
                 return step - 1
-            # Past 15 frames the 4-bit counter wraps: the loss nearest the age is the estimate.
+            # Past 15 frames the 4-bit counter wraps (a step of 0 may be 16): the loss nearest
+            # the age is the estimate.
             elapsed = link.monitor.age / spec.cycle_time
-            wraps = max(0, round((elapsed - step) / e2e.COUNTER_MODULUS))
+            wraps = max(0 if step else 1, round((elapsed - step) / e2e.COUNTER_MODULUS))
             return step - 1 + wraps * e2e.COUNTER_MODULUS
         # Out of the window. One such frame (a forgery, a stray replay) must not cost the
         # genuine next one, so the reference stays; only ``resync_after`` frames in a row that
@@ -332,9 +333,11 @@ class Receiver:
         if link.last_freshness is None:
             return self._reject(Reason.STALE, can_id, node_id, spec, link, "freshness unknown until SECOC_SYNC")
         freshness, step = secoc.reconstruct(link.last_freshness, counter)
-        if step == 0:
-            return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, "freshness repeated")
         window = max(15, self._window(spec, link))
+        if step == 0:
+            if window < e2e.COUNTER_MODULUS:
+                return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, "freshness repeated")
+            step, freshness = e2e.COUNTER_MODULUS, freshness + e2e.COUNTER_MODULUS  # 16 frames on
         for lost in range(step - 1, window, e2e.COUNTER_MODULUS):
             if freshness >= secoc.FRESHNESS_LIMIT:
                 break
