@@ -7,9 +7,10 @@ the rolling counter, the truncated MAC when a key is set (see ``secoc``) and the
 ``Receiver`` (one per receiving node) turns any ``can.Message`` into either ``Received`` (a
 typed message and its sender) or ``Rejected`` (a ``Reason``), counted per link in a
 ``LinkMonitor`` and in total. It checks, in order: a classic data frame, a known identifier,
-the DBC length, the CRC, the counter (replayed, or a jump past ``max_counter_jump``), the MAC,
-then every signal against its DBC range (and NaN for float signals). Nothing that fails is
-handed on, and nothing raises.
+the DBC length, the CRC, the counter (replayed, or a jump that the link's age does not explain
+as loss; with a key, the MAC over every freshness value the age allows), then every signal
+against its DBC range (and NaN for float signals). Nothing that fails is handed on, and
+nothing raises, with or without a key.
 """
 from __future__ import annotations
 
