@@ -53,8 +53,9 @@ log = logging.getLogger(__name__)
 READY_MARK = "on the bus and running"
 #: the ``UNDECODABLE`` count of a summary's ``rejected``: datagrams that are no CAN frame
 UNDECODABLE = "UNDECODABLE"
-#: a node this far behind its due time (s, node time) or missing this many runs in a window
-#: has a host too slow for it: half the tightest watchdog (JOYSTICK's 50 ms, configs/protocol.yaml)
+#: a node this far behind its due time (s, node time) or missing this many runs in a second
+#: has a host too slow for it: a third of the tightest link watchdog (75 ms on the 10 ms links,
+#: configs/protocol.yaml), so the warning comes before a peer's watchdog trips
 SLOW_LATENESS = 0.025
 SLOW_MISSED_PER_WINDOW = 5
 
