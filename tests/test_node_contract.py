@@ -1,4 +1,5 @@
-"""Every node type keeps the node contract: it beats, survives garbage, honours its clock."""
+"""Every node type keeps the node contract: it beats, survives garbage and a fuzzed bus (with
+and without a key), honours its clock."""
 import pytest
 
 from wheelchair_sim.nodes.base import Node
@@ -17,7 +18,9 @@ def test_every_registered_node_type_keeps_the_contract(type_name):
 def test_the_replay_node_keeps_the_contract():
     recorded = Transmitter(20)
     frames = [recorded.encode(Joystick(forward=10 * t, turn=0), timestamp=t / 100) for t in range(50)]
-    check_node(lambda context: ReplayNode("replay", 20, context, frames))
+    # frames recorded without a key are, replayed on a keyed bus, a replay attack by definition:
+    # its peers rightly refuse them, so the replay node is fuzzed without a key only
+    check_node(lambda context: ReplayNode("replay", 20, context, frames), keyed=False)
 
 
 class Sleepy(Node):
@@ -41,6 +44,16 @@ class Fragile(Node):
         return super().handle(frame)
 
 
+class Touchy(Node):
+    """Breaks the contract: its handler fails on a valid stick pushed backwards."""
+
+    subscribes = ("JOYSTICK",)
+
+    def on_message(self, received):
+        if isinstance(received.message, Joystick) and received.message.forward < 0:
+            raise ValueError("reverse")
+
+
 class Mute(Node):
     def _beat(self):
         pass
@@ -49,6 +62,7 @@ class Mute(Node):
 @pytest.mark.parametrize("cls, complaint", [
     (Mute, "beat 0 times"),
     (Fragile, "raised on a garbage frame"),
+    (Touchy, "handler"),
 ])
 def test_the_checker_catches_a_node_that_breaks_the_contract(cls, complaint):
     with pytest.raises(ContractViolation, match=complaint):

@@ -10,7 +10,10 @@
   and it goes on beating;
 - **honours its clock**: while its clock stands still nothing runs twice, after a jump its
   tasks run again, and it never reads the wall clock (``time.time``, ``time.monotonic``,
-  ``time.perf_counter`` are made to fail while it runs).
+  ``time.perf_counter`` are made to fail while it runs);
+- **survives a fuzzed bus**, without and with a key: genuine traffic with mutated and random
+  frames mixed in (:class:`BusFuzzer`, :func:`fuzz_node`), and nothing raises, no handler or
+  task fails, it sends only what its peers accept and goes on beating.
 
 It raises :class:`ContractViolation` naming what failed; tests call it for every node type.
 """
@@ -108,11 +111,34 @@ def garbage_frames(node: Node, count: int = 300, seed: int = 0) -> list[can.Mess
     return frames
 
 
-def check_node(make: Callable[[RunContext], Node], seconds: float = 2.0) -> None:
-    """Check the node contract for nodes built by ``make``; raises ContractViolation."""
+def check_node(make: Callable[[RunContext], Node], seconds: float = 2.0, fuzz_frames: int = 3000,
+               keyed: bool = True) -> None:
+    """Check the node contract for nodes built by ``make``; raises ContractViolation.
+
+    ``fuzz_frames``: frames of the fuzzed bus, each without and (if ``keyed``) with a key."""
     _check_heartbeat(make, seconds)
     _check_garbage(make)
     _check_clock(make)
+    _check_fuzzed(make, fuzz_frames, (None, CHECK_KEY) if keyed else (None,))
+
+
+#: the key :func:`check_node` fuzzes keyed nodes with (a test key, never a real one)
+CHECK_KEY = secoc.SecretKey(b"wheelchair_sim check_node key...")
+
+
+def _check_fuzzed(make, frames: int, keys) -> None:
+    """A bus of genuine, mutated and random frames (:class:`BusFuzzer`), without and with a
+    key: nothing raises, no handler or task error, it sends only what peers accept and beats."""
+    if frames <= 0:
+        return
+    for key in keys:
+        clock = _ManualClock()
+        node = make(RunContext(clock, key=key))
+        node.start()
+        try:
+            fuzz_node(node, clock, BusFuzzer(node, 0, key), frames)
+        finally:
+            node.close()
 
 
 def _build(make: Callable[[RunContext], Node]) -> tuple[Node, _ManualClock]:
