@@ -149,7 +149,8 @@ def test_a_required_peer_going_offline_stops_the_chair():
     """A third node the controller needs (here node 5) dies; after 3 s of silence it is
     offline, and the chair brakes to a stop although joystick and pose are fine."""
     script = [{"t": 0.0, "forward": 0}, {"t": 0.5, "forward": 500}]
-    result = closed_loop({"mode": "manual", "required_nodes": [3, 4, 5]}, script, seconds=10.0,
+    result = closed_loop({"mode": "manual", "required_nodes": [3, 4, 5], "joystick_node_id": 2},
+                         script, seconds=10.0,
                          nodes={}, extra_nodes=[{"name": "helper", "type": "scripted_joystick",
                                                  "node_id": 5, "stop_at": 2.0,
                                                  "params": {"script": [{"t": 0.0, "silent": True}]}}])

@@ -66,8 +66,8 @@ def test_two_possible_commanders_must_be_named_and_a_named_one_wins():
              {"name": "drive", "type": "manual_drive", "node_id": 1},
              {"name": "navigation", "type": "navigation", "node_id": 5,
               "params": {"waypoints": [[0, 0], [5, 0]]}}]
-    with pytest.raises(ConfigError, match=r"<scenario>: nodes.0.params.commander: the plant "
-                                          r"'plant' obeys one node's WHEEL_CMD; name it"):
+    with pytest.raises(ConfigError, match=r"<scenario>: nodes.0.params.commander: the plant node "
+                                          r"'plant' obeys one node; name it"):
         scenario_from_data({"duration": 1, "nodes": nodes})
     nodes[0]["params"] = {"commander": 5}
     assert scenario_from_data({"duration": 1, "nodes": nodes}).params["plant"].commander == 5

@@ -54,9 +54,13 @@ def stick_is_neutral(forward: int, turn: int) -> bool:
 
 
 def stick_to_velocity(forward: int, turn: int, profile: DriveProfile) -> tuple[float, float]:
-    """Body-frame demand (m/s, rad/s) of a joystick deflection (thousandths of full scale)."""
-    f = max(-1000, min(1000, forward)) / 1000
-    t = max(-1000, min(1000, turn)) / 1000
+    """Body-frame demand (m/s, rad/s) of a joystick deflection (thousandths of full scale).
+
+    Each axis within ``NEUTRAL_BAND`` of centre asks for nothing: the dead band of a chair's
+    joystick, and the same band that counts as a released stick, so a stick that clears a
+    failsafe never creeps the chair."""
+    f = max(-1000, min(1000, forward)) / 1000 if abs(forward) > NEUTRAL_BAND else 0.0
+    t = max(-1000, min(1000, turn)) / 1000 if abs(turn) > NEUTRAL_BAND else 0.0
     v = f * (profile.max_forward_speed if f >= 0 else profile.max_reverse_speed)
     return v, t * profile.max_turn_rate
 

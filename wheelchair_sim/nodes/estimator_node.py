@@ -60,7 +60,10 @@ class EstimatorNode(Node):
         self.published = 0
         self._odometry_period = dbc.default_catalog().by_name["WHEEL_ODOM"].cycle_time
         self._stale: tuple[str, ...] = ()
-        self.every(dbc.default_catalog().by_name["POSE"].cycle_time, self._publish, "pose")
+        pose_spec = dbc.default_catalog().by_name["POSE"]
+        self._pose_range = {check.name: (check.minimum, check.maximum) for check in pose_spec.checks}
+        self._unpublishable = False  # the estimate is outside what POSE can carry
+        self.every(pose_spec.cycle_time, self._publish, "pose")
 
     def on_message(self, received) -> None:
         message, now = received.message, self.clock()
@@ -101,9 +104,26 @@ class EstimatorNode(Node):
             self._stale = names
         self.heartbeat.health = Health.WARNING if names else Health.OK
         estimate = self.filter.estimate(now)
+        if not self._publishable(estimate.x, estimate.y):
+            return
         covariance = estimate.covariance
         # both halves, always: their counters must advance together for receivers to pair them
         sent = self.send(Pose(estimate.x, estimate.y))
         sent &= self.send(PoseHeading.from_variances(estimate.theta, covariance[0, 0],
                                                      covariance[1, 1], covariance[2, 2]))
         self.published += sent
+
+    def _publishable(self, x: float, y: float) -> bool:
+        """Whether POSE can carry ``(x, y)`` (m). An estimate beyond the DBC's range (a fix from
+        kilometres away believed after ``relocalise_after`` gated ones, a forged fix: POSE is not
+        authenticated) is not a pose the chair can be at: nothing is sent, so the navigation
+        brakes on a stale pose, and the HEARTBEAT says ERROR until a pose in range comes back."""
+        inside = all(low <= value <= high for value, (low, high)
+                     in ((x, self._pose_range["x"]), (y, self._pose_range["y"])))
+        if inside != (not self._unpublishable):
+            self._unpublishable = not inside
+            self.note(f"estimate ({x:.1f}, {y:.1f}) m is outside what POSE carries: not published"
+                      if not inside else "estimate back in POSE's range: publishing")
+        if not inside:
+            self.heartbeat.health = Health.ERROR
+        return inside

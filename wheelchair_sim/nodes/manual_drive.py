@@ -27,7 +27,8 @@ WAITING = "waiting for the joystick"
 class ManualDriveConfig(Strict):
     profile: DriveProfile = DriveProfile()
     joystick_node_id: pydantic.conint(ge=1, le=127) | None = pydantic.Field(
-        None, description="listen to this joystick only (default: the first one heard)")
+        None, description="listen to this joystick only; unset in a scenario: its one "
+                          "scripted_joystick; else the first one heard (noted)")
 
 
 class ManualDrive(Node):
@@ -54,6 +55,7 @@ class ManualDrive(Node):
         elif isinstance(message, Joystick):
             if self.joystick_id is None:
                 self.joystick_id = received.node_id
+                self.note(f"following the joystick of node {received.node_id} (the first heard)")
             if received.node_id == self.joystick_id:
                 self.stick = message
 

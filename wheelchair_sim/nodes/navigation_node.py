@@ -108,7 +108,9 @@ class NavigationConfig(Strict):
         3, description="the node whose WHEEL_ODOM shows the wheels turn (the plant); None: no "
                        "ODOM_LINK and BLOCKED failsafes")
     blocked: BlockedDetection = BlockedDetection()
-    joystick_node_id: pydantic.conint(ge=1, le=127) | None = None
+    joystick_node_id: pydantic.conint(ge=1, le=127) | None = pydantic.Field(
+        None, description="listen to this joystick only; unset in a scenario: its one "
+                          "scripted_joystick; else the first one heard (noted)")
     required_nodes: tuple[pydantic.conint(ge=1, le=127), ...] = pydantic.Field(
         (3, 4), description="peers without which the chair must not move (plant, estimator)")
     resync_distance: pydantic.PositiveFloat = pydantic.Field(
@@ -195,6 +197,7 @@ class NavigationNode(Node):
         elif isinstance(message, Joystick):
             if self.joystick_id is None:
                 self.joystick_id = received.node_id
+                self.note(f"following the joystick of node {received.node_id} (the first heard)")
             if received.node_id == self.joystick_id:
                 self.stick = message
         elif isinstance(message, WheelOdometry):

@@ -34,10 +34,6 @@ from ..protocol.messages import (Imu, NodeType, Pose, PoseHeading, WheelCommand,
 from ..runtime import seeds
 from .base import Node, RunContext
 
-#: node types a scenario's plant takes its WHEEL_CMD from when its ``commander`` is not set
-COMMANDER_TYPES = ("navigation", "manual_drive")
-
-
 class PlantNodeConfig(Strict):
     plant: PlantConfig = PlantConfig()
     localization: PoseFixSourceConfig | None = pydantic.Field(

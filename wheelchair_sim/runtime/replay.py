@@ -44,9 +44,9 @@ def replay(log: str | Path, only: list[str], scenario: str | Path | None = None,
                               "the log was recorded without a key; replay it without one")
         frames += syncs
     replaced = [entry for entry in loaded.scenario.nodes if entry.node_id in senders]
-    # the plants keep obeying the commander they had, even if a replay node now stands in
-    # for it (its node id is the same)
-    kept = tuple(_with_commander(entry, loaded) for entry in loaded.scenario.nodes
+    # the nodes kept obey the senders they had (a plant its commander, a controller its
+    # joystick), now that a replay node stands in for them with the same node id
+    kept = tuple(loaded.resolved_entry(entry.name) for entry in loaded.scenario.nodes
                  if entry.node_id not in senders)
     new = LoadedScenario(loaded.scenario.model_copy(update={"nodes": kept}),
                          loaded.source, loaded.folder)
@@ -62,11 +62,3 @@ def replay(log: str | Path, only: list[str], scenario: str | Path | None = None,
         return run.run()
     finally:
         run.close()
-
-
-def _with_commander(entry, loaded: LoadedScenario):
-    """``entry`` with the commander its plant resolved in the full scenario written out."""
-    commander = getattr(loaded.params[entry.name], "commander", None)
-    if entry.type != "plant" or commander is None or "commander" in entry.params:
-        return entry
-    return entry.model_copy(update={"params": {**entry.params, "commander": commander}})

@@ -40,6 +40,14 @@ from .impairments import Impairment
 
 SCENARIO_FOLDER = "scenarios"
 
+#: Whose frames a node obeys when its params leave it unset: (listening node types, the
+#: parameter naming the sender's node id, sending node types). A scenario without such a
+#: sender (a real joystick module on the bus instead) leaves it unset: the first one heard.
+DEFAULT_SENDERS = (
+    (("plant",), "commander", ("navigation", "manual_drive")),
+    (("navigation", "manual_drive"), "joystick_node_id", ("scripted_joystick",)),
+)
+
 
 class NodeEntry(Strict):
     name: str = pydantic.Field(pattern=r"^[a-z][a-z0-9_]*$")
@@ -114,26 +122,36 @@ class LoadedScenario:
                 self.params[entry.name] = registry.validate_params(entry.type, entry.params, source)
             except ConfigError as error:
                 raise ConfigError(str(error).replace(f"{source}: ", f"{source}: nodes.{index}.params.")) from None
-        self._resolve_commanders()
+        self._resolve_senders()
 
-    def _resolve_commanders(self) -> None:
-        """Each plant without a ``commander`` takes the scenario's one navigation or manual
-        drive node; with two of them it must be named (a plant obeys one commander)."""
-        from ..nodes.plant_node import COMMANDER_TYPES, PlantNodeConfig
-
-        candidates = [e for e in self.scenario.nodes if e.type in COMMANDER_TYPES]
+    def _resolve_senders(self) -> None:
+        """Fill in whose frames a node obeys where the scenario leaves it unset (see
+        ``DEFAULT_SENDERS``): the scenario's one node of the sending kind; with two of them it
+        must be named. A node obeys one sender, so a stranger on the bus cannot take over."""
         for index, entry in enumerate(self.scenario.nodes):
             params = self.params[entry.name]
-            if not isinstance(params, PlantNodeConfig) or params.commander is not None:
-                continue
-            if len(candidates) > 1:
-                raise ConfigError(
-                    f"{self.source}: nodes.{index}.params.commander: the plant {entry.name!r} "
-                    f"obeys one node's WHEEL_CMD; name it (candidates: "
-                    f"{', '.join(f'{e.name} {e.node_id}' for e in candidates)})")
-            if candidates:
-                self.params[entry.name] = params.model_copy(
-                    update={"commander": candidates[0].node_id})
+            for listeners, field, sender_types in DEFAULT_SENDERS:
+                if entry.type not in listeners or getattr(params, field) is not None:
+                    continue
+                candidates = [e for e in self.scenario.nodes if e.type in sender_types]
+                if len(candidates) > 1:
+                    raise ConfigError(
+                        f"{self.source}: nodes.{index}.params.{field}: the {entry.type} node "
+                        f"{entry.name!r} obeys one node; name it (candidates: "
+                        f"{', '.join(f'{e.name} {e.node_id}' for e in candidates)})")
+                if candidates:
+                    params = params.model_copy(update={field: candidates[0].node_id})
+            self.params[entry.name] = params
+
+    def resolved_entry(self, name: str) -> NodeEntry:
+        """The node's scenario entry with the senders resolved at load written into its
+        params, so the node obeys the same senders when the scenario is changed (a replay)."""
+        entry = self.scenario.node(name)
+        params = self.params[name]
+        update = {field: getattr(params, field) for listeners, field, _ in DEFAULT_SENDERS
+                  if entry.type in listeners and field not in entry.params
+                  and getattr(params, field) is not None}
+        return entry.model_copy(update={"params": {**entry.params, **update}}) if update else entry
 
     @property
     def name(self) -> str:
