@@ -71,7 +71,7 @@ class ManualDrive(Node):
 
     def _command(self) -> None:
         if not self._joystick_ok():
-            self._trip("JOYSTICK link stale" if self.joystick_id is not None else WAITING)
+            self._trip("JOYSTICK link stale" if self.stick is not None else WAITING)
         elif self.failsafe is not None and self.limiter.stopped and self._neutral():
             self.note("ready: joystick at neutral" if self.failsafe == WAITING
                       else f"failsafe cleared ({self.failsafe}): stick back at neutral")
