@@ -7,7 +7,7 @@ import pytest
 from wheelchair_sim.nodes.base import RunContext
 from wheelchair_sim.nodes.plant_node import PlantNode, PlantNodeConfig
 from wheelchair_sim.estimation.fix_source import PoseFixSourceConfig
-from wheelchair_sim.runtime import seeds
+from wheelchair_sim import seeds
 from wheelchair_sim.runtime.lockstep import SimClock
 
 STREAMS = (seeds.SENSORS, seeds.LOCALISATION, seeds.impairment_stream("JOYSTICK"),

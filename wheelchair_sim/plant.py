@@ -122,7 +122,7 @@ class Plant:
     def __init__(self, world: World | None = None, config: PlantConfig | None = None,
                  rng: np.random.Generator | None = None) -> None:
         """``rng`` draws the sensor noise; None: a generator seeded with ``config.seed`` (a
-        node passes its run's stream, see :mod:`wheelchair_sim.runtime.seeds`)."""
+        node passes its run's stream, see :mod:`wheelchair_sim.seeds`)."""
         self.world = world or World()
         self.config = config or PlantConfig()
         self.dt = 1.0 / self.config.physics_rate_hz

@@ -31,7 +31,7 @@ from ..plant import GroundTruth, Plant, PlantConfig
 from ..protocol import LinkState, dbc
 from ..protocol.messages import (Imu, NodeType, Pose, PoseHeading, WheelCommand, WheelMode,
                                  WheelOdometry)
-from ..runtime import seeds
+from .. import seeds
 from .base import Node, RunContext
 
 class PlantNodeConfig(Strict):

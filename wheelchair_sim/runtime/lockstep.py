@@ -37,7 +37,7 @@ from ..nodes import registry
 from ..nodes.base import Node, RunContext
 from ..protocol import dbc, secoc
 from .impairments import ImpairedLink
-from . import seeds
+from .. import seeds
 from .scenario import LoadedScenario
 from .wire import wire_time
 

@@ -66,7 +66,7 @@ class LogSettings(Strict):
 class Scenario(Strict):
     description: str = ""
     seed: pydantic.NonNegativeInt = pydantic.Field(
-        0, description="the one seed of every random stream of a run (runtime.seeds)")
+        0, description="the one seed of every random stream of a run (wheelchair_sim.seeds)")
     duration: pydantic.PositiveFloat
     world: str | World = World()
     bitrate: pydantic.conint(ge=10_000, le=1_000_000) = 500_000
