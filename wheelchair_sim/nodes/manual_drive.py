@@ -3,10 +3,10 @@
 The simplest controller a chair has: the joystick's deflection becomes a body-frame demand
 through the drive profile, the motion limiter keeps speed, acceleration, deceleration and jerk
 within the profile, and the result leaves as WHEEL_CMD every 10 ms. It is what drives the
-chair until the navigation controller (paper §2, issue 7) takes its place, and its manual mode.
+chair where no navigation controller (paper §2) runs.
 
-Failsafes, on the node's clock: a JOYSTICK link that is not ``ok`` (stale after 50 ms by
-default) brakes the chair to a stop at the profile's deceleration, an ESTOP at the emergency
+It obeys one joystick (``joystick_node_id``; see the scenario's defaults). Failsafes, on the
+node's clock: a JOYSTICK link that is not ``ok`` (stale after 75 ms, ``configs/protocol.yaml``) brakes the chair to a stop at the profile's deceleration, an ESTOP at the emergency
 deceleration; afterwards it moves again only once the stick has come back to neutral, as
 real chairs require.
 """
