@@ -131,6 +131,9 @@ def test_a_node_that_falls_behind_counts_its_missed_deadlines():
     node.run_due()
     assert 95 <= node.stats.missed_deadlines <= 120
     assert node.stats.max_lateness == pytest.approx(0.99, abs=0.01)
+    # per task: the 10 ms command missed 99 runs, the 100 ms heartbeat and peer check 9 each
+    assert node.stats.missed_by_task == {"wheel command": 99, "heartbeat": 9, "peers": 9}
+    assert sum(node.stats.missed_by_task.values()) == node.stats.missed_deadlines
 
 
 def test_a_task_that_catches_up_makes_up_its_missed_runs_within_its_limit():

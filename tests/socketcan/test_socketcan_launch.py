@@ -8,6 +8,7 @@ about 15 times slower than this machine: every 10 ms period of the nodes takes 4
 node's clock starts when its process does, and in the guest their imports end many seconds
 apart, so the stick holds neutral for its first 6 s (a chair's drive arms only on a neutral
 stick) before it pushes ahead."""
+import collections
 import json
 import math
 import os
@@ -115,41 +116,47 @@ def test_launch_on_vcan0_drives_as_commanded_and_stops_when_the_joystick_dies(vc
     # the log, read back through the protocol's one decode path
     receiver = Receiver(time.monotonic)
     commands, odometry = [], []  # (wall time, message)
+    recorded = collections.Counter()  # frames by sending node id
     for frame in can.LogReader(str(log_path)):
+        recorded[frame.arbitration_id & 0x7F] += 1
         result = receiver.receive(frame)
         assert result.accepted, result
         if isinstance(result.message, m.WheelCommand):
             commands.append((frame.timestamp, result.message))
         elif isinstance(result.message, m.WheelOdometry):
             odometry.append((frame.timestamp, result.message))
-    assert len(commands) > 200 and len(odometry) > 200
+    # what the two nodes sent is in the recording (whatever the host's speed made them skip);
+    # the recorder's socket may drop a few if the guest starves the test's own thread
+    plant, drive = summaries["plant"], summaries["drive"]
+    for summary in (plant, drive):
+        sent = summary["sent"] - summary["send_errors"]
+        assert 0.95 * sent <= recorded[summary["node_id"]] <= sent, (recorded, summary)
 
-    # as commanded: just before the kill the stick held forward 600 (1.0 m/s straight ahead),
-    # the drive asked for that (its 1 m/s² ramp done) and the wheels turned at it. The wheel
-    # speed is taken over the odometry of the last node-second before the kill, in node time
-    # (wall time × SCALE); a starved plant sends fewer frames (the speed is taken over those it
-    # sent) and its physics may skip steps it could not make up, which slows its world: the
-    # tolerance grows by the world time the plant's own missed deadlines may have cost.
+    # as commanded: just before the kill the stick held forward 600 (1.0 m/s straight ahead)
+    # and the drive asked for that (its 1 m/s² ramp done)
     before = [c for t, c in commands if recorder_time - 0.5 / SCALE < t < recorder_time]
     assert before and all(c.left == pytest.approx(1.0 / WHEEL_RADIUS, rel=0.05) and
                           c.right == pytest.approx(c.left, rel=0.02) for c in before)
-    window = [(t, o) for t, o in odometry if recorder_time - 1.0 / SCALE < t < recorder_time]
-    plant = summaries["plant"]
-    assert len(window) >= 2, f"{len(window)} odometry frames in the last node-second (50 Hz): {plant}"
-    (t0, first), (t1, last) = window[0], window[-1]
-    node_seconds = (t1 - t0) * SCALE
-    assert node_seconds >= 0.5, f"odometry over {node_seconds:.2f} node-seconds only: {plant}"
-    world_lost = min(plant["missed_deadlines"] * PHYSICS_STEP, node_seconds) / node_seconds
-    for side in ("left_ticks", "right_ticks"):
-        speed = (getattr(last, side) - getattr(first, side)) / TICKS_PER_RAD / node_seconds
-        assert 0.85 * (1 - world_lost) <= speed * WHEEL_RADIUS <= 1.15, (side, speed, world_lost)
 
-    # stopped: the drive brakes to zero, and in the last node-second no wheel turns
+    # stopped: the drive brakes to zero, and once the motors have ramped down no wheel turns
     end = commands[-1][0]
     assert all(abs(c.left) < 0.01 and abs(c.right) < 0.01 for t, c in commands if t > end - 1.0 / SCALE)
-    still = [o for t, o in odometry if t > end - 1.0 / SCALE]
+    moving = max(t for t, c in commands if abs(c.left) >= 0.01 or abs(c.right) >= 0.01)
+    still = [o for t, o in odometry if t > moving + 0.5 / SCALE]
+    assert len(still) >= 2, f"{len(still)} odometry frames after the stop: {plant}"
     assert max(o.left_ticks for o in still) - min(o.left_ticks for o in still) < 20
-    chair = summaries["plant"]["chair"]
+
+    # and the wheels carried the chair: the encoders' distance is the ground truth's (both in
+    # the plant's own world, whatever the host's speed) ...
+    chair = plant["chair"]
+    last = odometry[-1][1]
+    wheels = (last.left_ticks + last.right_ticks) / 2 / TICKS_PER_RAD * WHEEL_RADIUS
+    assert wheels == pytest.approx(chair["x"], rel=0.03, abs=0.02), (wheels, chair)
+    # ... and as far as 3 s at 1 m/s then a stop take it (about 2.6 m in lockstep), less the
+    # world time the plant's skipped physics steps and the drive's skipped commands cost
+    lost_time = (plant["missed_by_task"].get("physics", 0) * PHYSICS_STEP
+                 + drive["missed_by_task"].get("wheel command", 0) * 0.01)
+    assert 1.8 - 1.0 * lost_time < chair["x"] < 4.0 and abs(chair["y"]) < 0.2, (chair, lost_time)
     report(f"launch on vcan0: joystick killed, chair stopped at x {chair['x']} m, y {chair['y']} m "
-           f"after {KILL - PUSH:.1f} s at 1 m/s")
-    assert 1.8 < chair["x"] < 4.0 and abs(chair["y"]) < 0.2  # about 2.6 m ahead, then braked
+           f"after {KILL - PUSH:.1f} s at 1 m/s; encoders {wheels:.3f} m; world time lost "
+           f"{lost_time:.2f} s")

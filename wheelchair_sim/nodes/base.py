@@ -103,6 +103,9 @@ class NodeStats:
     handler_errors: int = 0
     task_errors: int = 0
     missed_deadlines: int = 0  # task runs skipped because the node fell a period behind
+    #: the same, per task name: what a slow host cost each (a plant's world time is its
+    #: ``physics`` runs missed times the physics step)
+    missed_by_task: dict[str, int] = field(default_factory=dict)
     max_lateness: float = 0.0  # s, the latest a task ran after its due time
     events: list[NodeEvent] = field(default_factory=list)
 
@@ -231,7 +234,9 @@ class Node:
             if task.next_due <= now - task.catch_up - task.period:
                 # too far behind to make up: skip to at most ``catch_up`` of backlog
                 skip_to = math.floor((now - task.catch_up - task.start) / task.period) + 1
-                self.stats.missed_deadlines += skip_to - task.runs
+                missed = skip_to - task.runs
+                self.stats.missed_deadlines += missed
+                self.stats.missed_by_task[task.name] = self.stats.missed_by_task.get(task.name, 0) + missed
                 task.runs = skip_to
             heapq.heappush(due, (task.next_due, order, task))
             try:

@@ -326,6 +326,7 @@ class RealTimeRunner:
             "node": node.name, "node_id": node.node_id, "uptime_s": round(node.clock(), 3),
             "received": self.stats.frames, "sent": node.stats.sent,
             "missed_deadlines": node.stats.missed_deadlines,
+            "missed_by_task": dict(sorted(node.stats.missed_by_task.items())),
             "max_lateness_s": round(node.stats.max_lateness, 4),
             "reception_errors": self.stats.errors, "bus_reopens": self.stats.reopens,
             "send_errors": self.stats.send_errors, "send_backoffs": self.stats.send_backoffs,
