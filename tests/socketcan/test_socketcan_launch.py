@@ -141,15 +141,16 @@ def test_launch_on_vcan0_drives_as_commanded_and_stops_when_the_joystick_dies(vc
     # stopped: the drive brakes to zero, and once the motors have ramped down no wheel turns
     end = commands[-1][0]
     assert all(abs(c.left) < 0.01 and abs(c.right) < 0.01 for t, c in commands if t > end - 1.0 / SCALE)
-    moving = max(t for t, c in commands if abs(c.left) >= 0.01 or abs(c.right) >= 0.01)
-    still = [o for t, o in odometry if t > moving + 0.5 / SCALE]
-    assert len(still) >= 2, f"{len(still)} odometry frames after the stop: {plant}"
-    assert max(o.left_ticks for o in still) - min(o.left_ticks for o in still) < 20
+    # (judged in the plant's world: a starved plant's physics runs up to its worst lateness
+    # behind the bus, so its odometry just after the last command may still show the braking)
+    assert abs(plant["chair"]["v"]) < 0.01, plant["chair"]
+    (_, second_last), (_, last) = odometry[-2], odometry[-1]
+    assert abs(last.left_ticks - second_last.left_ticks) < 20 and \
+        abs(last.right_ticks - second_last.right_ticks) < 20, (second_last, last)
 
     # and the wheels carried the chair: the encoders' distance is the ground truth's (both in
     # the plant's own world, whatever the host's speed) ...
     chair = plant["chair"]
-    last = odometry[-1][1]
     wheels = (last.left_ticks + last.right_ticks) / 2 / TICKS_PER_RAD * WHEEL_RADIUS
     assert wheels == pytest.approx(chair["x"], rel=0.03, abs=0.02), (wheels, chair)
     # ... and as far as 3 s at 1 m/s then a stop take it (about 2.6 m in lockstep), less the

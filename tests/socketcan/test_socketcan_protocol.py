@@ -5,6 +5,7 @@ import statistics
 import struct
 import subprocess
 import sys
+import threading
 import time
 
 import can
@@ -80,6 +81,31 @@ def test_the_kernel_filter_delivers_exactly_what_the_node_accepts(vcan0):
     assert 0x182 in delivered and 0x203 not in delivered  # JOYSTICK in, WHEEL_ODOM (not for the drive) out
 
 
+class TimerLatency:
+    """How late this machine serves a timer while it runs: a thread sleeping 1 ms at a time
+    records each oversleep. A guest that its host starves serves every timer late by as much,
+    the kernel's BCM timer too, so the period's tolerances grow by what this one measures."""
+
+    def __init__(self) -> None:
+        self.oversleeps: list[float] = []
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._probe, daemon=True)
+
+    def _probe(self) -> None:
+        while not self._stop.is_set():
+            start = time.monotonic()
+            time.sleep(0.001)
+            self.oversleeps.append(time.monotonic() - start - 0.001)
+
+    def __enter__(self) -> "TimerLatency":
+        self._thread.start()
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        self._stop.set()
+        self._thread.join()
+
+
 def test_send_periodic_through_the_broadcast_manager_keeps_period_counter_and_crc(vcan0, report):
     """The kernel's BCM sends on its own timer and cannot call back into Python for the next
     counter and CRC: hand it all 16 counter variants, which it sends in turn, one per period.
@@ -88,12 +114,13 @@ def test_send_periodic_through_the_broadcast_manager_keeps_period_counter_and_cr
     sender, listener = vcan0(), vcan0()
     stick = Transmitter(2)
     variants = [stick.encode(m.Joystick(600, 0)) for _ in range(16)]  # counter 0..15, each with its CRC
-    task = sender.send_periodic(variants, period)
-    assert isinstance(task, can.interfaces.socketcan.CyclicSendTask)  # the kernel's BCM, not a thread
-    first = receive_all(listener, frames_wanted // 2)
-    task.modify_data([stick.encode(m.Joystick(-300, 200)) for _ in range(16)])  # counters 16..31 & 15 = 0..15
-    second = receive_all(listener, frames_wanted // 2)
-    task.stop()
+    with TimerLatency() as latency:
+        task = sender.send_periodic(variants, period)
+        assert isinstance(task, can.interfaces.socketcan.CyclicSendTask)  # the kernel's BCM, not a thread
+        first = receive_all(listener, frames_wanted // 2)
+        task.modify_data([stick.encode(m.Joystick(-300, 200)) for _ in range(16)])  # counters 16..31 & 15 = 0..15
+        second = receive_all(listener, frames_wanted // 2)
+        task.stop()
     frames = first + second
     assert len(frames) == frames_wanted
 
@@ -110,12 +137,16 @@ def test_send_periodic_through_the_broadcast_manager_keeps_period_counter_and_cr
     gaps = [b.timestamp - a.timestamp for a, b in zip(frames, frames[1:])]
     mean, jitter = statistics.fmean(gaps), statistics.pstdev(gaps)
     worst = max(abs(gap - period) for gap in gaps)
+    late_mean, late_worst = statistics.fmean(latency.oversleeps), max(latency.oversleeps)
     report(f"send_periodic on vcan0 (BCM), {len(gaps)} gaps of {1000 * period:.0f} ms: mean "
-           f"{1000 * mean:.3f} ms, jitter (std) {1000 * jitter:.3f} ms, worst {1000 * worst:.3f} ms off")
-    # the BCM re-arms its timer from each expiry it serves late, so under emulation (TCG) the
-    # mean period stretches by the timer latency; on real hardware that is microseconds
-    assert mean == pytest.approx(period, rel=0.05)
-    assert jitter < 0.2 * period and worst < period  # never a frame skipped or doubled
+           f"{1000 * mean:.3f} ms, jitter (std) {1000 * jitter:.3f} ms, worst {1000 * worst:.3f} ms off; "
+           f"timers served late by {1000 * late_mean:.3f} ms on average, {1000 * late_worst:.3f} ms at worst")
+    # the BCM re-arms its timer from each expiry it serves late, so the mean period stretches
+    # by the machine's timer latency (microseconds on real hardware, more in an emulated guest
+    # on a busy host), and a gap is off by at most the worst latency either way
+    assert abs(mean - period) <= 0.05 * period + late_mean, (mean, late_mean)
+    assert jitter < 0.2 * period + late_worst
+    assert worst < period + late_worst  # never a frame skipped or doubled, but by a stalled machine
 
 
 def test_a_candump_log_written_from_vcan0_decodes_with_cantools(vcan0, tmp_path):

@@ -340,7 +340,8 @@ class RealTimeRunner:
         truth = getattr(node, "truth", None)
         if truth:
             end = truth[-1].truth
-            summary["chair"] = {"x": round(end.x, 3), "y": round(end.y, 3), "theta": round(end.theta, 4)}
+            summary["chair"] = {"x": round(end.x, 3), "y": round(end.y, 3), "theta": round(end.theta, 4),
+                                "v": round(end.v, 4)}
         return summary
 
 
