@@ -64,6 +64,16 @@ def wrap_angle(angle: float) -> float:
     return angle - 2.0 * math.pi * math.ceil((angle - math.pi) / (2.0 * math.pi))
 
 
+def tick_delta(new: int, old: int, modulus: int | None = None) -> int:
+    """Encoder counts from ``old`` to ``new``; with ``modulus`` (counters that wrap, as
+    WHEEL_ODOM's 24-bit ones) the nearest difference either way."""
+    delta = new - old
+    if modulus:
+        half = modulus // 2
+        delta = (delta + half) % modulus - half
+    return delta
+
+
 def wheel_increment(d_left: float, d_right: float, track: float) -> tuple[float, float]:
     """``(Δd, Δψ)`` (m, rad) from the left and right wheel travels (m) and the track (m)."""
     return 0.5 * (d_left + d_right), (d_right - d_left) / track

@@ -440,11 +440,7 @@ class PoseFilter:
         return True
 
     def _tick_delta(self, new: int, old: int) -> int:
-        delta = new - old
-        if self._modulus:
-            half = self._modulus // 2
-            delta = (delta + half) % self._modulus - half
-        return delta
+        return model.tick_delta(new, old, self._modulus)
 
     # -- updates ------------------------------------------------------------------------------
 

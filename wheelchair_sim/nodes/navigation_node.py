@@ -60,6 +60,7 @@ import pydantic
 
 from ..config import Strict
 from ..drive_profile import DriveProfile, MotionLimiter, stick_is_neutral, stick_to_velocity
+from ..estimation.motion_model import tick_delta
 from ..navigation.deliberative import WaypointPath, human_only_window, on_branch
 from ..navigation.execution import ExecutionLayer, TimedPlan
 from ..navigation.human import human_control_signal
@@ -217,9 +218,8 @@ class NavigationNode(Node):
             dt = now - then
             if dt > 0:
                 radians = 2 * math.pi / self.config.blocked.ticks_per_rev / dt
-                half = modulus // 2
                 self.wheel_speeds = tuple(
-                    ((new - old + half) % modulus - half) * radians
+                    tick_delta(new, old, modulus) * radians
                     for new, old in ((odometry.left_ticks, left), (odometry.right_ticks, right)))
         self._odometry = (now, odometry.left_ticks, odometry.right_ticks)
 
