@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from navigation_support import closed_loop, decoded, travelled_after, truth, wheel_commands
-from wheelchair_sim.navigation.deliberative import WaypointPath
+from wheelchair_sim.navigation.waypoints import WaypointPath
 from wheelchair_sim.protocol.messages import DriveMode, Failsafe, FailsafeCause
 from wheelchair_sim.runtime.lockstep import run_scenario
 from wheelchair_sim.runtime.metrics import measure
@@ -133,16 +133,19 @@ def test_manual_mode_drives_the_humans_path_into_the_obstacle(paper_runs):
     assert report.contact.collided_with == ("obstacle",)  # the human did not steer round it
 
 
-def test_autonomous_mode_follows_the_detour_round_the_obstacle(paper_runs):
+def test_autonomous_mode_follows_the_deliberative_layers_detour_round_the_obstacle(paper_runs):
     result = paper_runs["autonomous"]
     report = measure(result)
     assert report.goal.time_to_goal_s is not None
-    detour = result.node("navigation").path
-    off_detour = [detour.deviation(s.truth.x, s.truth.y) for s in result.node("plant").truth
-                  if s.truth.time < report.goal.time_to_goal_s]
-    assert max(off_detour) < 0.05
+    (laid, maneuver, detour), = result.node("navigation").deliberative.detours
+    rejoin_x = detour.path.waypoints[-2][0]
+    track = [(s.truth.time, s.truth.x, s.truth.y) for s in result.node("plant").truth]
+    off_detour = [detour.deviation(x, y) for t, x, y in track if t >= laid and x < rejoin_x]
+    assert max(off_detour) < 0.1
     assert report.contact.collisions == 0 and report.contact.min_clearance_m > 0.3
     assert report.deviations.from_human_m > 0.9  # it left the human's line by a metre
+    # and came back to it: the human's line is y = 0
+    assert max(abs(y) for t, x, y in track if x > detour.path.waypoints[-1][0]) < 0.15
 
 
 def test_a_required_peer_going_offline_stops_the_chair():

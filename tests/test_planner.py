@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from wheelchair_sim.config import ConfigError
-from wheelchair_sim.navigation.deliberative import WaypointPath
+from wheelchair_sim.navigation.waypoints import WaypointPath
 from wheelchair_sim.navigation.occupancy import OccupancyGrid, inflation_for
 from wheelchair_sim.navigation.planner import PlanOutcome, WaypointPlanner, footprint_clearance
 from wheelchair_sim.plant.chair import ChairSpec, DriveGeometry

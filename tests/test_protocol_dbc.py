@@ -39,7 +39,7 @@ def test_every_signal_states_its_range_and_physical_signals_their_unit():
         for signal in spec.dbc.signals:
             assert signal.minimum is not None and signal.maximum is not None, (spec.name, signal.name)
             assert signal.minimum <= signal.maximum
-            physical = not signal.choices and signal.name not in dbc.LINK_FIELDS + ("buttons", "freshness_high", "r_a")
+            physical = not signal.choices and signal.name not in dbc.LINK_FIELDS + ("buttons", "freshness_high", "r_a", "confidence")
             if physical:
                 assert signal.unit, f"{spec.name}.{signal.name} has no unit"
 

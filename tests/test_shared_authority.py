@@ -119,6 +119,8 @@ def test_a_longer_horizon_gives_the_human_less():
     assert authority(1.0, 10) > 0.5 > authority(1.0, 30)
 
 
-def test_shared_at_the_node_default_horizon_leaves_the_human_a_tenth():
+def test_shared_at_the_node_default_horizon_leaves_the_human_most_of_a_push():
+    # M = 10 (docs/shared_control.md): at R_a = I the human keeps about 0.6 of a held push
     M = NavigationConfig().horizon
-    assert 0.05 < authority(MODE_LEVELS[Mode.SHARED], M) < 0.15
+    assert M == 10
+    assert 0.55 < authority(MODE_LEVELS[Mode.SHARED], M) < 0.7

@@ -43,7 +43,7 @@ from .profile import DriveProfile, stick_is_neutral, stick_to_velocity
 #: human's own link, then the peers
 PRIORITY = (FailsafeCause.ESTOP, FailsafeCause.POSE_LINK, FailsafeCause.ODOM_LINK,
             FailsafeCause.BLOCKED, FailsafeCause.JOYSTICK_LINK, FailsafeCause.NODE_OFFLINE,
-            FailsafeCause.FAULT)
+            FailsafeCause.FAULT, FailsafeCause.NO_PATH)
 
 #: the words a note uses for each cause
 DESCRIPTION = {
@@ -54,6 +54,7 @@ DESCRIPTION = {
     FailsafeCause.JOYSTICK_LINK: "JOYSTICK link stale",
     FailsafeCause.NODE_OFFLINE: "a required node offline",
     FailsafeCause.FAULT: "the joystick reports a fault",
+    FailsafeCause.NO_PATH: "no way for the chair",
 }
 
 

@@ -1,77 +1,386 @@
-"""The deliberative layer's output as the sequencer needs it (paper §2.1): a path through
-way-points and the chair's progress along it.
+"""The deliberative layer (paper §2.1): what the human is doing, the way round, and how sure.
 
-The paper's deliberative layer also recognises the maneuver and sets ``R_a`` from its
-confidence in it; neither exists yet: the way-points come from the scenario file and ``R_a``
-from the navigation node's ``mode`` (or ``r_a``). This module
-turns them into what the sequencer consumes every ``ΔT``: a window of reference configurations
-``X^r(0) … X^r(M)`` ahead of the chair. The window starts at the point of the path nearest the
-chair (searched near the previous one, so the chair's progress along the path is monotonic and
-a path that passes close to itself is not confused) and advances at the **pace**: the human's
-own commanded speed (so the human still sets how fast the team goes, and stopping the stick
-stops the reference), or a fixed speed for autonomous runs. Past the end, the window stays at
-the goal.
+Once per sequencer period the layer reads the human's demand (``hear``: body-frame ``v``, ``ω``
+through the drive profile, every execution step) and the chair's pose, and decides three things
+the sequencer needs (:class:`Decision`):
 
-Without way-points there is nothing to follow: the reference is where the human's signal alone
-would take the chair, so the ANM's best help is none and ``U = B_h U_h`` whatever ``R_a``.
+1. **The maneuver** and the confidence in it, from the recursive Bayesian recognizer
+   (:mod:`~wheelchair_sim.navigation.recognition`). It looks along the *human's line*: the
+   route the scenario says the human intends (its way-points, optional), or else the path the
+   human's demand alone would drive (constant turn rate and speed from the chair's pose).
+   Its collision look-ahead follows the front of the chair's footprint (the front disc's
+   centre), whose clearance is the grid's less the disc radius and the margin (off the map:
+   nothing known, so nothing in the way).
+2. **The way-points.** On AVOID_LEFT, AVOID_RIGHT or PASS_DOOR the layer lays a detour: a plan
+   (:mod:`~wheelchair_sim.navigation.planner`, A* with a clearance cost on the inflated grid,
+   checked with the footprint along the B-spline) from the chair to a **sub-goal on the
+   human's line beyond the obstacle**, ``rejoin_after`` m past where the line is free again,
+   then ``rejoin_run`` m straight on along the line (so the detour ends on the line's
+   heading; it ends at the run's end, with the chair settled on the line).
+   The side is the maneuver's: the plan passes through a point beside the blocked
+   stretch of the line, on that side, clear of the inflation by ``via_slack``. The detour is
+   kept until the chair passes the sub-goal, then the layer follows the human (or the route)
+   again: once the chair has left the line, the recognizer's view from the chair's new heading
+   is the detour's doing, not the human's, so only APPROACH_OBSTACLE (the human slowing on
+   purpose) drops a detour early. It is replanned when the grid changes (its ``version``); a
+   failed plan is retried; both at most once per ``replan_period`` s. FREE_DRIVE, APPROACH_OBSTACLE and
+   STOP lay no detour: the reference is the human's own path (or the route), so in free
+   driving the team goes where the human alone would (``U = B_h U_h``, whatever ``R_a``).
+3. **``R_a``**: the shared mode's level comes from the confidence through the configured
+   monotone curve (:class:`~wheelchair_sim.navigation.sequencer.ConfidenceCurve`, documented in
+   ``docs/shared_control.md``): while a detour is driven, the highest confidence the
+   recognizer gave its maneuver since it was laid (its later view from the detour's heading
+   is the detour's doing; the way back to the line is not handed to the human half way), else
+   the recognizer's; for AVOID_LEFT and AVOID_RIGHT the belief in
+   both (the human means to get round; which side is the layer's choice). The presets ``autonomous`` and ``manual``,
+   and an explicit ``r_a``, are fixed levels. Confidences are rounded to ``confidence_step``
+   so the sequencer's gains are computed for a few levels only.
+
+**The guard** (every mode but manual): the sequencer's plan ``X(1) … X(M)`` is cut where the
+footprint's discs come within ``guard_margin`` of an obstacle the grid holds (off the map
+counts as free here: the guard stops the chair at obstacles, not at the map's edge) while
+getting closer (stages that
+move away from an obstacle are never cut, so the chair can always back off): the cut plan
+stands at its last clear stage and the execution layer brakes to it. This is what stops the
+chair short of a wall across the corridor (STOP), and it keeps ``dock_margin`` only, not
+``guard_margin``, while the human approaches on purpose (APPROACH_OBSTACLE), so docking at a
+table is not refused.
+
+**Problems** (:attr:`DeliberativeLayer.problem`, a one-line message): until the chair first
+drives, every pose is checked (a footprint inside an obstacle), and at the first pose, if the
+scenario names a ``goal``, the layer plans to it once: a goal inside an obstacle, or no way to
+it, is a problem too. The navigation node holds the chair while there is one (failsafe cause ``NO_PATH``).
+
+Obstacle knowledge is one :class:`~wheelchair_sim.navigation.occupancy.OccupancyGrid`, built
+from the world's map and inflated for the chair's footprint (``discs`` discs along its centre
+line) plus ``margin``; range sensors may write the same grid.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
+import pydantic
 
-from .reference import ReferencePath, nearest_heading
+from ..config import ConfigError, StrictConfig
+from ..plant.chair import DriveGeometry
+from ..plant.world import World
+from .occupancy import DEFAULT_RESOLUTION, OccupancyGrid, inflation_for
+from .planner import DEFAULT_MARGIN, PlanOutcome, WaypointPlanner, footprint_clearance
+from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_path
+from .sequencer import ConfidenceCurve
+from .waypoints import WaypointPath
 
-_SAMPLE_SPACING = 0.02  # m between the path samples used to find the chair's progress
-_SEARCH_BEHIND = 0.5  # m the progress may move back (the estimate jitters)
-_SEARCH_AHEAD = 2.0  # m ahead searched at each call
+Point = tuple[float, float]
+_DETOURS = (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT, Maneuver.PASS_DOOR)
+_SIDE = {Maneuver.AVOID_LEFT: 1.0, Maneuver.AVOID_RIGHT: -1.0, Maneuver.PASS_DOOR: 0.0}
 
 
-class WaypointPath:
-    """A scenario's way-points as the DL's path, with the chair's progress along it."""
+class DeliberativeConfig(StrictConfig):
+    """The deliberative layer's settings (lengths in m, times in s)."""
 
-    def __init__(self, waypoints) -> None:
-        points = np.asarray(waypoints, dtype=float)
-        # The ends' tangents along their chords: a natural spline's free ends swing wide of a
-        # straight start (a detour ahead bends the first stretch the other way).
-        first, last = points[1] - points[0], points[-1] - points[-2]
-        self.path = ReferencePath(points, start_heading=math.atan2(first[1], first[0]),
-                                  end_heading=math.atan2(last[1], last[0]))
-        count = max(2, int(math.ceil(self.path.length / _SAMPLE_SPACING)) + 1)
-        self._s = np.linspace(0.0, self.path.length, count)
-        self._samples = self.path.configurations(self._s)
-        self.progress = 0.0  # m along the path
+    obstacles: str = pydantic.Field("map", pattern="^(map|none)$",
+                                    description="map: the world's obstacles; none: knows of none")
+    resolution: pydantic.PositiveFloat = pydantic.Field(DEFAULT_RESOLUTION, description="m per grid cell")
+    discs: pydantic.conint(ge=1, le=15) = pydantic.Field(3, description="discs covering the footprint")
+    margin: pydantic.confloat(ge=0.0) = pydantic.Field(
+        DEFAULT_MARGIN, description="m a detour keeps between the footprint and any obstacle")
+    guard_margin: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.15, description="m within which the plan is cut (the chair stops short)")
+    dock_margin: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.05, description="m the guard keeps while the human approaches an obstacle on purpose")
+    rejoin_after: pydantic.PositiveFloat = pydantic.Field(
+        2.5, description="m past the blocked stretch of the human's line where a detour rejoins it")
+    rejoin_run: pydantic.PositiveFloat = pydantic.Field(
+        2.0, description="m the detour then runs along the line, to settle on it")
+    via_slack: pydantic.PositiveFloat = pydantic.Field(
+        0.1, description="m beyond the inflation the point that fixes a detour's side keeps")
+    line_length: pydantic.PositiveFloat = pydantic.Field(
+        12.0, description="m of the human's line searched for the way back")
+    replan_period: pydantic.PositiveFloat = pydantic.Field(1.0, description="s between plans at the most")
+    confidence_step: pydantic.confloat(gt=0.0, le=0.5) = pydantic.Field(
+        0.05, description="confidences are rounded to this for R_a")
+    recognition: RecognitionConfig = pydantic.Field(
+        RecognitionConfig(horizon=6.0, threat_time=4.5, threat_spread=0.75),
+        description="the recognizer, looking far enough ahead for a detour at walking pace")
+    confidence: ConfidenceCurve = ConfidenceCurve()
+
+    @pydantic.model_validator(mode="after")
+    def _margins(self) -> "DeliberativeConfig":
+        if self.dock_margin > self.guard_margin:
+            raise ValueError(f"dock_margin ({self.dock_margin:g} m) must not exceed guard_margin "
+                             f"({self.guard_margin:g} m)")
+        return self
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the layer hands the sequencer at one update.
+
+    ``maneuver`` (None before the human has driven), ``confidence`` in [0, 1], ``path``: the
+    way-points to follow (a detour or the route; None: the human's own path), ``level``: the
+    ``R_a`` level, ``guard_margin`` (m; None: no guard), ``problem``: why the chair must stand."""
+
+    maneuver: Maneuver | None
+    confidence: float
+    path: WaypointPath | None
+    level: float
+    guard_margin: float | None
+    problem: str | None = None
+
+
+@dataclass
+class Line:
+    """A stretch of the human's line: poses ``[x, y, θ]`` every ``step`` m from ``s[0]``."""
+
+    poses: np.ndarray
+    s: np.ndarray
+
+    def project(self, pose: np.ndarray) -> tuple[np.ndarray, float]:
+        """The line's pose nearest ``pose``, and its arc length."""
+        k = int(np.argmin(np.sum((self.poses[:, :2] - pose[:2]) ** 2, axis=1)))
+        return self.poses[k].copy(), float(self.s[k])
+
+    def at(self, s: float) -> np.ndarray:
+        k = int(np.clip(np.searchsorted(self.s, s), 0, len(self.s) - 1))
+        return self.poses[k]
+
+
+@dataclass
+class Detour:
+    maneuver: Maneuver
+    path: WaypointPath
+    line: Line
+    version: int  # the grid's version it was planned on
+    confidence: float
+    rejoin_progress: float  # m along the detour where it meets the line
+    route_progress: float | None  # m along the route there (a route's detour)
+
+
+class DeliberativeLayer:
+    """The DL of one chair in one world (see the module). ``level`` is the fixed ``R_a`` level
+    of a preset or an explicit ``r_a``; None: the shared mode, from the confidence. ``active``
+    False (the manual mode): recognition only, no detours, no guard, no hold."""
+
+    def __init__(self, world: World | None, chair: DriveGeometry, settings: DeliberativeConfig,
+                 level: float | None = None, route: WaypointPath | None = None,
+                 goal: Point | None = None, active: bool = True) -> None:
+        self.config = c = settings
+        self.chair, self.route, self.goal, self.level, self.active = chair, route, goal, level, active
+        self.inflation = inflation_for(chair, c.margin, c.discs)
+        covering = [goal] if goal is not None else []
+        if route is not None:
+            covering += [tuple(p) for p in route.path.waypoints]
+        if world is None:
+            world = World()
+        if c.obstacles == "none":
+            world = world.model_copy(update={"obstacles": ()})
+        self.grid = OccupancyGrid.from_world(world, c.resolution, self.inflation, covering=covering)
+        self.planner = WaypointPlanner(self.grid, chair, c.margin, c.discs)
+        self.recognizer = ManeuverRecognizer(c.recognition, targets=world.targets)
+        centres, radius = chair.footprint_discs(c.discs)
+        self._front = centres[-1]  # m ahead of the axle: the recognizer looks from there
+        self._front_reach = radius + c.margin
+        self.detour: Detour | None = None
+        self._start_problem: str | None = None
+        self._goal_problem: str | None = None
+        self.detours: list[tuple[float, Maneuver, WaypointPath]] = []  # (time s, for, path) laid
+        self.plans = 0  # detours planned
+        self.plan_failures: list[tuple[float, str]] = []  # (time s, message)
+        self.maneuver_changes = 0
+        self._last_plan = -math.inf
+        self._heard = False
+        self._demand = (0.0, 0.0)
+        self.decision = Decision(None, 0.0, route, self._level(0.0), self._guard(None))
+
+    # --- input --------------------------------------------------------------------------
+
+    def hear(self, t: float, v: float, omega: float) -> None:
+        """The human's demand at time ``t`` (s): ``v`` m/s, ``ω`` rad/s (body frame)."""
+        self.recognizer.hear(t, v, omega)
+        self._demand = (float(v), float(omega))
+        self._heard = True
 
     @property
-    def goal(self) -> np.ndarray:
-        """The last way-point, ``[x, y]``."""
-        return self.path.waypoints[-1]
+    def problem(self) -> str | None:
+        """Why the chair must stand (a start in an obstacle, a goal no way reaches), or None."""
+        return self._start_problem or self._goal_problem
 
-    def locate(self, x: float, y: float) -> float:
-        """Arc length of the path point nearest ``(x, y)`` near the last progress; updates it."""
-        lo = np.searchsorted(self._s, self.progress - _SEARCH_BEHIND)
-        hi = np.searchsorted(self._s, self.progress + _SEARCH_AHEAD) + 1
-        window = self._samples[lo:hi, :2]
-        nearest = int(np.argmin(np.sum((window - (x, y)) ** 2, axis=1)))
-        self.progress = float(self._s[lo + nearest])
-        return self.progress
+    def check_start(self, pose) -> str | None:
+        """Whether the chair at ``pose`` overlaps an obstacle (cheap: call on every pose until
+        the chair first drives; the estimate may settle out of it)."""
+        pose = np.asarray(pose, dtype=float)
+        gap = float(footprint_clearance(self.grid, self.chair, [pose], self.config.discs, outside=math.inf)[0])
+        self._start_problem = None if gap > 0.0 else (
+            f"the chair at ({pose[0]:.2f}, {pose[1]:.2f}) is inside an obstacle (its footprint "
+            f"overlaps one by {-gap:.2f} m)")
+        return self.problem
 
-    def deviation(self, x: float, y: float) -> float:
-        """Distance from ``(x, y)`` to the nearest point of the whole path, m."""
-        return float(np.sqrt(np.min(np.sum((self._samples[:, :2] - (x, y)) ** 2, axis=1))))
+    def check_goal(self, pose) -> str | None:
+        """Whether a way leads from ``pose`` to the goal (one plan; at the first pose)."""
+        self._goal_problem = None
+        if self.goal is not None:
+            planned = self.planner.plan(np.asarray(pose, dtype=float)[:2], self.goal)
+            if planned.outcome in (PlanOutcome.GOAL_BLOCKED, PlanOutcome.UNREACHABLE):
+                self._goal_problem = f"goal ({self.goal[0]:.2f}, {self.goal[1]:.2f}): {planned.message}"
+        return self.problem
 
-    def window(self, x: float, y: float, pace: float, dt: float, M: int) -> np.ndarray:
-        """``X^r(0) … X^r(M)``, shape (M+1, 3), from the chair's progress at ``pace`` m/s."""
-        s = self.locate(x, y) + max(pace, 0.0) * dt * np.arange(M + 1)
-        return self.path.configurations(np.minimum(s, self.path.length))
+    # --- the decision -------------------------------------------------------------------
 
+    def update(self, t: float, pose) -> Decision:
+        """The decision at time ``t`` (s) for the chair at ``pose`` ``[x, y, θ]`` (m, rad)."""
+        pose = np.asarray(pose, dtype=float)
+        if not np.all(np.isfinite(pose)) or pose.shape != (3,):
+            raise ConfigError(f"pose must be three finite numbers, got {pose!r}")
+        if not self._heard:
+            return self.decision
+        front = pose + np.array([self._front * math.cos(pose[2]), self._front * math.sin(pose[2]), 0.0])
+        before = self.recognizer.current
+        recognition = self.recognizer.recognise(t, front, self._recognition_clearance)
+        maneuver = recognition.maneuver
+        if maneuver is not before and before is not None:
+            self.maneuver_changes += 1
+        confidence = recognition.confidence
+        if maneuver in (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT):
+            # the human's intent is to get round; the side is the layer's choice
+            confidence = recognition.belief[Maneuver.AVOID_LEFT] + recognition.belief[Maneuver.AVOID_RIGHT]
+        if self.active:
+            self._steer(t, pose, maneuver, confidence)
+        detour = self.detour
+        if detour is None:
+            shown, path = maneuver, self.route
+        else:
+            path, confidence = detour.path, detour.confidence
+            shown = detour.maneuver if maneuver is Maneuver.FREE_DRIVE else maneuver
+        self.decision = Decision(shown, confidence, path, self._level(confidence),
+                                 self._guard(maneuver), self.problem)
+        return self.decision
 
-def human_only_window(pose: np.ndarray, u_h: np.ndarray, dt: float, M: int) -> np.ndarray:
-    """Where the human's world-frame rates ``u_h`` held for ``M`` stages take ``pose``."""
-    return pose + dt * np.arange(M + 1)[:, None] * u_h[None, :]
+    def _steer(self, t: float, pose: np.ndarray, maneuver: Maneuver | None, confidence: float) -> None:
+        """Keep, end, drop or (re)plan the detour for ``maneuver``."""
+        detour = self.detour
+        if detour is not None:
+            progress = detour.path.locate(pose[0], pose[1])
+            if progress >= detour.rejoin_progress:
+                self._end_detour()
+                detour = None
+            elif maneuver is Maneuver.APPROACH_OBSTACLE:
+                self.detour = None  # the human slows toward it on purpose: no detour forced
+                return
+            else:
+                if maneuver is detour.maneuver:  # more sure, never less: see the module
+                    detour.confidence = max(detour.confidence, confidence)
+                if detour.version != self.grid.version and t - self._last_plan >= self.config.replan_period:
+                    self._last_plan = t
+                    self._plan_detour(t, pose, detour.maneuver, detour.confidence)
+                return
+        if maneuver in _DETOURS and t - self._last_plan >= self.config.replan_period:
+            self._last_plan = t
+            self._plan_detour(t, pose, maneuver, confidence)
 
+    def _end_detour(self) -> None:
+        detour = self.detour
+        if detour is not None and self.route is not None and detour.route_progress is not None:
+            self.route.relocate(detour.route_progress)
+        self.detour = None
 
-def on_branch(pose: np.ndarray, reference: np.ndarray) -> np.ndarray:
-    """``pose`` with its heading on the branch of the (unwrapped) reference's first heading."""
-    return np.array([pose[0], pose[1], float(nearest_heading(pose[2], reference[0, 2]))])
+    def _plan_detour(self, t: float, pose: np.ndarray, maneuver: Maneuver, confidence: float) -> None:
+        """A detour from ``pose`` to the human's line beyond the obstacle, on ``maneuver``'s side."""
+        c = self.config
+        line = self.detour.line if self.detour is not None else self._line(pose, anchor=True)
+        clear = self.grid.clearance(line.poses[:, 0], line.poses[:, 1]) >= self.inflation + 1e-9
+        start = int(np.argmin(np.sum((line.poses[:, :2] - pose[:2]) ** 2, axis=1)))
+        blocked = np.flatnonzero(~clear[start:]) + start
+        if blocked.size == 0:
+            return  # the line is clear for the reference point: the guard watches the front
+        first = int(blocked[0])
+        after = np.flatnonzero(clear[first:]) + first
+        step = line.s[1] - line.s[0]
+        need = int(math.ceil((c.rejoin_after + c.rejoin_run) / step))
+        exit_ = next((int(k) for k in after if clear[k:k + need + 1].all() and k + need < len(clear)), None)
+        if exit_ is None:
+            self._failed(t, f"no way back to the human's line within {c.line_length:.0f} m")
+            return
+        s_exit = line.s[exit_]
+        rejoin, tail = line.at(s_exit + c.rejoin_after), line.at(s_exit + c.rejoin_after + c.rejoin_run)
+        via = []
+        side = _SIDE[maneuver]
+        if side:
+            middle = line.at(0.5 * (line.s[first] + s_exit))
+            normal = np.array([-math.sin(middle[2]), math.cos(middle[2])])
+            for offset in np.arange(0.1, 4.0, 0.05):
+                point = middle[:2] + side * offset * normal
+                if self.grid.clearance(*point) >= self.inflation + c.via_slack:
+                    via = [point]
+                    break
+            else:
+                self._failed(t, f"no room to pass on the {'left' if side > 0 else 'right'}")
+                return
+        planned = self.planner.plan(pose[:2], rejoin[:2], via=via, tail=[tail[:2]], start_heading=pose[2])
+        self.plans += 1
+        if not planned.found or planned.path is None:
+            self._failed(t, planned.message)
+            return
+        path = planned.path
+        rejoin_progress = path.path.length - 0.1
+        route_progress = None
+        if self.route is not None:
+            route_progress = float(line.s[min(int(np.searchsorted(line.s, s_exit + c.rejoin_after)),
+                                              len(line.s) - 1)])
+        self.detour = Detour(maneuver, path, line, self.grid.version, confidence, rejoin_progress,
+                             route_progress)
+        self.detours.append((round(t, 3), maneuver, path))
+
+    def _failed(self, t: float, message: str) -> None:
+        self.plan_failures.append((round(t, 3), message))
+
+    def _line(self, pose: np.ndarray, anchor: bool = False) -> Line | None:
+        """The human's line: the detour's (while driven), the route ahead, or (``anchor``) the
+        demand's own path from ``pose``; None when the human's own path is the line."""
+        step = self.config.recognition.path_step
+        if self.detour is not None and not anchor:
+            return self.detour.line
+        if self.route is not None:
+            here = self.route.progress
+            s = np.arange(here, min(here + self.config.line_length, self.route.path.length) + 1e-9, step)
+            if s.size < 2:
+                s = np.array([here, self.route.path.length])
+            return Line(self.route.path.configurations(s), s)
+        if not anchor:
+            return None
+        v, omega = self._demand
+        v = max(v, self.config.recognition.still_speed)
+        poses = ctrv_path(pose, v, omega, self.config.line_length, step)
+        return Line(poses, np.linspace(0.0, self.config.line_length, len(poses)))
+
+    def _recognition_clearance(self, x, y):
+        return self.grid.clearance(x, y, math.inf) - self._front_reach
+
+    def _level(self, confidence: float) -> float:
+        if self.level is not None:
+            return self.level
+        step = self.config.confidence_step
+        return self.config.confidence.level(min(1.0, round(confidence / step) * step))
+
+    def _guard(self, maneuver: Maneuver | None) -> float | None:
+        if not self.active:
+            return None
+        if maneuver is Maneuver.APPROACH_OBSTACLE:
+            return self.config.dock_margin
+        return self.config.guard_margin
+
+    def guard(self, X: np.ndarray, margin: float | None) -> tuple[np.ndarray, bool]:
+        """The plan ``X`` (M+1, 3) cut where the footprint comes within ``margin`` m of an
+        obstacle while getting closer; and whether it was cut."""
+        if margin is None:
+            return X, False
+        gaps = np.minimum(footprint_clearance(self.grid, self.chair, X, self.config.discs, outside=math.inf), 1e9)
+        closer = np.diff(gaps) < 0
+        failing = np.flatnonzero((gaps[1:] < margin) & closer)
+        if failing.size == 0:
+            return X, False
+        k = int(failing[0]) + 1
+        X = X.copy()
+        X[k:] = X[k - 1]
+        return X, True

@@ -230,9 +230,9 @@ class OccupancyGrid:
         """Cells whose centre is closer than the inflation to an obstacle (not free)."""
         return self.clearance_field < self.inflation
 
-    def clearance(self, x, y) -> np.ndarray | float:
-        """Clearance at world positions ``(x, y)`` (m): bilinear between cell centres, 0 off
-        the grid."""
+    def clearance(self, x, y, outside: float = 0.0) -> np.ndarray | float:
+        """Clearance at world positions ``(x, y)`` (m): bilinear between cell centres,
+        ``outside`` off the grid (0: unknown ground is not free)."""
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         field = self.clearance_field
         fi = (x - self.origin[0]) / self.resolution - 0.5
@@ -242,7 +242,7 @@ class OccupancyGrid:
         else:
             values = ndimage.map_coordinates(field, [np.atleast_1d(fi).ravel(), np.atleast_1d(fj).ravel()],
                                              order=1, mode="nearest").reshape(np.broadcast(fi, fj).shape)
-        values = np.where(self.contains(x, y), values, 0.0)
+        values = np.where(self.contains(x, y), values, outside)
         return float(values) if values.ndim == 0 else values
 
     def free(self, x, y) -> np.ndarray | bool:

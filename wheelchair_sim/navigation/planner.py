@@ -25,7 +25,7 @@ plus a safety margin:
    neighbour in the search's inner loop (in Python, more than the whole search costs now), and
    the clearance cost, local to a cell in A*, would have to be integrated along every line.
 3. **Checked along the spline, not at the way-points.** The way-points become the DL's own
-   path (:class:`~wheelchair_sim.navigation.deliberative.WaypointPath`: the B-spline of
+   path (:class:`~wheelchair_sim.navigation.waypoints.WaypointPath`: the B-spline of
    :mod:`~wheelchair_sim.navigation.reference` with its ends along their chords), sampled every
    half cell in arc length. At each pose ``[x, y, θ]`` the discs covering the chair's footprint
    (:meth:`~wheelchair_sim.plant.chair.DriveGeometry.footprint_discs`, along its heading) must
@@ -54,7 +54,7 @@ import numpy as np
 
 from ..config import ConfigError
 from ..plant.chair import DriveGeometry
-from .deliberative import WaypointPath
+from .waypoints import WaypointPath
 from .occupancy import OccupancyGrid
 
 DEFAULT_MARGIN = 0.2  # m kept between the footprint's discs and any obstacle
@@ -95,14 +95,15 @@ class PlannedPath:
         return self.outcome is PlanOutcome.FOUND
 
 
-def footprint_clearance(grid: OccupancyGrid, chair: DriveGeometry, poses, discs: int = 3) -> np.ndarray:
+def footprint_clearance(grid: OccupancyGrid, chair: DriveGeometry, poses, discs: int = 3,
+                        outside: float = 0.0) -> np.ndarray:
     """For each pose ``[x, y, θ]`` (m, m, rad; ``base_link`` in the world frame), the least gap
     (m) between the discs covering the chair's footprint and the grid's obstacles (negative:
-    overlapping; off the map counts as an obstacle)."""
+    overlapping; a disc centre off the map has clearance ``outside``: 0 by default, an obstacle)."""
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
     centres, radius = chair.footprint_discs(discs)
     c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-    gaps = [grid.clearance(poses[:, 0] + a * c, poses[:, 1] + a * s) - radius for a in centres]
+    gaps = [grid.clearance(poses[:, 0] + a * c, poses[:, 1] + a * s, outside) - radius for a in centres]
     return np.min(gaps, axis=0)
 
 
@@ -130,29 +131,47 @@ class WaypointPlanner:
         #: Beyond this clearance (m) the chair is clear at any heading: no penalty.
         self.preferred_clearance = max(chair.circumscribed_radius + margin, grid.inflation)
 
-    def plan(self, start, goal) -> PlannedPath:
-        """Way-points from ``start`` to ``goal`` ([x, y], m, world frame)."""
+    def plan(self, start, goal, via=(), tail=(), start_heading: float | None = None) -> PlannedPath:
+        """Way-points from ``start`` to ``goal`` ([x, y], m, world frame).
+
+        ``via``: points the grid path passes through, in order (a point beside an obstacle
+        chooses the side it is passed on; line-of-sight smoothing may then drop it, never
+        change the side). ``tail``: points after the goal, joined straight on and checked
+        with the rest (the line a detour rejoins, so the path ends on its heading).
+        ``start_heading`` (rad): the spline's tangent at the start (None: the first chord's)."""
         start = np.asarray(start, dtype=float)[:2]
         goal = np.asarray(goal, dtype=float)[:2]
-        for name, point, outcome in (("start", start, PlanOutcome.START_BLOCKED),
-                                     ("goal", goal, PlanOutcome.GOAL_BLOCKED)):
+        via = np.asarray(via, dtype=float).reshape(-1, 2)
+        tail = np.asarray(tail, dtype=float).reshape(-1, 2)
+        checks = [("start", start, PlanOutcome.START_BLOCKED), ("goal", goal, PlanOutcome.GOAL_BLOCKED)]
+        checks += [(f"via point {k + 1}", point, PlanOutcome.UNREACHABLE) for k, point in enumerate(via)]
+        checks += [(f"tail point {k + 1}", point, PlanOutcome.GOAL_BLOCKED) for k, point in enumerate(tail)]
+        for name, point, outcome in checks:
             problem = self._blocked(point)
             if problem:
                 return PlannedPath(outcome, f"{name} ({point[0]:.2f}, {point[1]:.2f}) {problem}")
-        if math.dist(start, goal) < self.grid.resolution:
+        if math.dist(start, goal) < self.grid.resolution and not len(via) and not len(tail):
             return PlannedPath(PlanOutcome.FOUND, "already at the goal", waypoints=goal[None, :],
                                clearance=float(footprint_clearance(self.grid, self.chair,
                                                                    [[*goal, 0.0]], self.discs)[0]))
-        cells = self._search(start, goal)
-        if cells is None:
-            return PlannedPath(PlanOutcome.UNREACHABLE,
-                               f"no path from ({start[0]:.2f}, {start[1]:.2f}) to ({goal[0]:.2f}, "
-                               f"{goal[1]:.2f}) keeps {self.grid.inflation:.2f} m from the obstacles")
+        legs = [start, *via, goal]
+        cells = []
+        for a, b in zip(legs[:-1], legs[1:]):
+            leg = self._search(a, b)
+            if leg is None:
+                return PlannedPath(PlanOutcome.UNREACHABLE,
+                                   f"no path from ({a[0]:.2f}, {a[1]:.2f}) to ({b[0]:.2f}, "
+                                   f"{b[1]:.2f}) keeps {self.grid.inflation:.2f} m from the obstacles")
+            cells.append(leg if not cells else leg[1:])
+        cells = np.vstack(cells)
         x, y = self.grid.to_world(cells[:, 0], cells[:, 1])
         points = np.column_stack([x, y])
         points[0], points[-1] = start, goal
         kept = self._prune(points)
-        return self._smooth(points, kept)
+        if len(tail):
+            kept += list(range(len(points), len(points) + len(tail)))
+            points = np.vstack([points, tail])
+        return self._smooth(points, kept, start_heading)
 
     # --- the steps ----------------------------------------------------------------------
 
@@ -240,12 +259,12 @@ class WaypointPlanner:
             anchor = reach
         return kept
 
-    def _smooth(self, points: np.ndarray, kept: list[int]) -> PlannedPath:
+    def _smooth(self, points: np.ndarray, kept: list[int], start_heading: float | None = None) -> PlannedPath:
         """The spline through the kept way-points, made clear by inserting grid-path cells."""
         spacing = self.grid.resolution / 2
         for _ in range(_MAX_INSERTIONS + 1):
             waypoints = points[kept]
-            path = WaypointPath(waypoints)
+            path = WaypointPath(waypoints, start_heading)
             s = np.linspace(0.0, path.path.length, max(2, int(math.ceil(path.path.length / spacing)) + 1))
             gaps = footprint_clearance(self.grid, self.chair, path.path.configurations(s), self.discs)
             failing = s[gaps < self.margin]

@@ -72,7 +72,8 @@ from ..config import StrictConfig
 from ..drive.command import HumanCommand
 from ..drive.profile import DriveProfile, MotionLimiter
 from ..estimation.motion_model import tick_delta
-from ..navigation.deliberative import WaypointPath, human_only_window, on_branch
+from ..navigation.deliberative import DeliberativeConfig, DeliberativeLayer
+from ..navigation.waypoints import WaypointPath, human_only_window, on_branch
 from ..navigation.execution import ExecutionLayer, TimedPlan
 from ..navigation.human import human_control_signal
 from ..navigation.sequencer import MODE_LEVELS, Mode, Sequencer, kinematic_model
@@ -106,12 +107,17 @@ class NavigationConfig(StrictConfig):
     r_a: pydantic.PositiveFloat | None = pydantic.Field(
         None, description="R_a level (R_a = level · I); overrides mode")
     waypoints: tuple[Point, ...] = pydantic.Field(
-        (), description="the deliberative layer's path, world frame m; none: follow the human")
-    maneuver: Literal[tuple(m.name for m in Maneuver)] = "NONE"
+        (), description="the route the human intends, world frame m (a hint; the deliberative "
+                        "layer detours round what blocks it); none: the human's own path")
+    goal: Point | None = pydantic.Field(
+        None, description="where the human is going, world frame m (default: the route's end); "
+                          "checked reachable at the start")
+    deliberative: DeliberativeConfig = DeliberativeConfig()
     reference_speed: pydantic.PositiveFloat | None = pydantic.Field(
         None, description="m/s along the path; None: the human's commanded speed sets the pace")
     sequencer_period: pydantic.PositiveFloat = pydantic.Field(0.1, description="ΔT, s")
-    horizon: pydantic.conint(ge=1, le=2000) = pydantic.Field(30, description="M, stages")
+    horizon: pydantic.conint(ge=1, le=2000) = pydantic.Field(
+        10, description="M, stages (docs/shared_control.md: what it leaves the human)")
     profile: DriveProfile = DriveProfile()
     tracking: TrackingGains = TrackingGains()
     pose_node_id: pydantic.conint(ge=1, le=127) = 4
@@ -140,6 +146,16 @@ class NavigationConfig(StrictConfig):
     @property
     def r_a_level(self) -> float:
         return self.r_a if self.r_a is not None else MODE_LEVELS[Mode(self.mode)]
+
+    @property
+    def fixed_level(self) -> float | None:
+        """The R_a level when it does not follow the DL's confidence (shared mode: None)."""
+        return None if self.r_a is None and self.mode == "shared" else self.r_a_level
+
+    @property
+    def destination(self) -> Point | None:
+        """The goal, or the route's end."""
+        return self.goal if self.goal is not None else (self.waypoints[-1] if self.waypoints else None)
 
 
 @dataclass(frozen=True)
@@ -189,11 +205,18 @@ class NavigationNode(Node):
         self.config = c = config or NavigationConfig()
         catalog = dbc.default_catalog()
         self.period = catalog.by_name["WHEEL_CMD"].cycle_time
-        A, B_a, B_h = kinematic_model(c.sequencer_period)
-        self.sequencer = Sequencer(A, B_a, B_h, np.eye(3), c.r_a_level * np.eye(3), c.horizon)
+        self._model = kinematic_model(c.sequencer_period)
+        self._sequencers: dict[float, Sequencer] = {}  # by R_a level
         self.path = WaypointPath(c.waypoints) if c.waypoints else None
+        self.deliberative = DeliberativeLayer(
+            context.world, context.chair, c.deliberative, level=c.fixed_level, route=self.path,
+            goal=c.destination, active=c.r_a_level < MODE_LEVELS[Mode.MANUAL])
+        self.guard_cuts = 0  # sequencer plans the guard cut short
+        self._reported_maneuver = None
         self.execution = ExecutionLayer(c.profile, context.chair, c.tracking, self.period)
         self.poses = PosePairing()
+        self.pose_count = 0
+        self._driven = False  # the chair has had a plan (the start checks end)
         self.pose: np.ndarray | None = None
         self._pose_time = -math.inf  # node clock of the latest complete pose, s
         self._pose_stale_after = self.receiver.timeouts(catalog.by_name["POSE"]).stale_after
@@ -207,7 +230,8 @@ class NavigationNode(Node):
             hold=(FailsafeCause.POSE_LINK, "no pose yet"),  # no motion before the first good pose
             checks={FailsafeCause.POSE_LINK: self._pose_lost,
                     FailsafeCause.ODOM_LINK: self._odometry_lost,
-                    FailsafeCause.NODE_OFFLINE: self._peer_offline},
+                    FailsafeCause.NODE_OFFLINE: self._peer_offline,
+                    FailsafeCause.NO_PATH: self._no_path},
             peers=self.peers)
         self.failsafe_events = self.command.failsafe_events  # (time s, cause, what happened)
         self.trace: list[Trace] = []
@@ -240,6 +264,8 @@ class NavigationNode(Node):
             if pose is not None:
                 self.pose = np.array([pose.x, pose.y, pose.theta])
                 self._pose_time = self.clock()
+                self._check_way()
+                self.pose_count += 1
 
     def _measure_wheels(self, odometry: WheelOdometry) -> None:
         """Wheel speeds (rad/s) from two encoder readings, differences modulo 2**24."""
@@ -268,6 +294,23 @@ class NavigationNode(Node):
         """ODOM_LINK: the plant's WHEEL_ODOM link not ``ok`` (if one is watched)."""
         odometry = self.config.odometry_node_id
         return odometry is not None and not self._link_ok(odometry, "WHEEL_ODOM")
+
+    def _check_way(self) -> None:
+        """The DL's start check on every pose until the chair first drives, its goal check at
+        the first; a problem that appears or clears is noted."""
+        dl = self.deliberative
+        if self._driven:
+            return
+        before = dl.problem
+        if self.pose_count == 0:
+            dl.check_goal(self.pose)
+        dl.check_start(self.pose)
+        if dl.problem != before:
+            self.note(f"no way for the chair: {dl.problem}" if dl.problem else "a way for the chair")
+
+    def _no_path(self) -> bool:
+        """NO_PATH: the deliberative layer's problem (start or goal blocked, no way to the goal)."""
+        return self.deliberative.active and self.deliberative.problem is not None
 
     def _peer_offline(self) -> bool:
         """NODE_OFFLINE: a required peer offline."""
@@ -340,19 +383,48 @@ class NavigationNode(Node):
             return
         c = self.config
         now = self.clock()
+        decision = self._deliberate(now)
         x0 = self._plan_state(now)
         # the human's signal as the drive profile lets the chair carry it out
         v_h, omega_h = self._human_signal.velocity
         u_h = human_control_signal(v_h, omega_h, x0[2])
-        if self.path is not None:
+        if decision.path is not None:
             pace = v_h
             if c.reference_speed is not None:
                 pace, _ = self._pace.step(c.reference_speed, 0.0, c.sequencer_period)
-            reference = self.path.window(x0[0], x0[1], pace, c.sequencer_period, c.horizon)
+            reference = decision.path.window(x0[0], x0[1], pace, c.sequencer_period, c.horizon)
         else:
             reference = human_only_window(x0, u_h, c.sequencer_period, c.horizon)
-        plan = self.sequencer.plan(reference, u_h, on_branch(x0, reference))
-        self.execution.follow(TimedPlan(now, c.sequencer_period, plan.X))
+        plan = self._sequencer(decision.level).plan(reference, u_h, on_branch(x0, reference))
+        self._driven = True
+        X, cut = self.deliberative.guard(plan.X, decision.guard_margin)
+        self.guard_cuts += cut
+        self.execution.follow(TimedPlan(now, c.sequencer_period, X))
+
+    def _deliberate(self, now: float):
+        """The deliberative layer's decision now; a new maneuver or detour is noted."""
+        dl = self.deliberative
+        plans, failures = dl.plans, len(dl.plan_failures)
+        decision = dl.update(now, self.pose)
+        if decision.maneuver is not self._reported_maneuver and decision.maneuver is not None:
+            self._reported_maneuver = decision.maneuver
+            self.note(f"maneuver {decision.maneuver.name} (confidence {decision.confidence:.2f})")
+        if dl.plans > plans and dl.detour is not None:
+            waypoints = dl.detour.path.path.waypoints
+            self.note(f"detour for {dl.detour.maneuver.name}: {len(waypoints)} way-points to "
+                      f"({waypoints[-2][0]:.2f}, {waypoints[-2][1]:.2f})")
+        for _, message in dl.plan_failures[failures:]:
+            self.note(f"no detour: {message}")
+        return decision
+
+    def _sequencer(self, level: float) -> Sequencer:
+        """The LQ law for ``R_a = level · I`` (its Riccati sweep once per level)."""
+        sequencer = self._sequencers.get(level)
+        if sequencer is None:
+            A, B_a, B_h = self._model
+            sequencer = Sequencer(A, B_a, B_h, np.eye(3), level * np.eye(3), self.config.horizon)
+            self._sequencers[level] = sequencer
+        return sequencer
 
     def _plan_state(self, now: float) -> np.ndarray:
         """Where the current plan has the chair now, or the measured pose to start afresh."""
@@ -381,12 +453,24 @@ class NavigationNode(Node):
         self.send(WheelCommand(left, right, WheelMode.DRIVE))
         self._commanded = (left, right)
         demand = self.command.demand
+        self.deliberative.hear(now, *demand)
         self._human_signal.step(*demand, self.period)
         self.human_only.advance(demand, self.period)
         self.trace.append(Trace(now, reference, self.human_only.position, self.failsafe))
 
     def _status(self) -> None:
-        level = self.config.r_a_level
+        c = self.config
+        decision = self.deliberative.decision
+        level = c.r_a_level
         mode = (DriveMode.AUTONOMOUS if level <= MODE_LEVELS[Mode.AUTONOMOUS]
                 else DriveMode.HUMAN if level >= MODE_LEVELS[Mode.MANUAL] else DriveMode.SHARED)
-        self.send(Status(mode, Maneuver[self.config.maneuver], self.failsafe, self.cause, level))
+        maneuver = Maneuver[decision.maneuver.name] if decision.maneuver is not None else Maneuver.NONE
+        self.send(Status(mode, maneuver, self.failsafe, self.cause, decision.level,
+                         round(decision.confidence, 2)))
+
+    def summary(self) -> dict:
+        dl = self.deliberative
+        return {**super().summary(), "deliberative": {
+            "problem": dl.problem, "detours_planned": dl.plans,
+            "plan_failures": [f"{t:.3f} {message}" for t, message in dl.plan_failures],
+            "maneuver_changes": dl.maneuver_changes, "guard_cuts": self.guard_cuts}}

@@ -45,6 +45,7 @@ class Maneuver(enum.IntEnum):
     AVOID_LEFT = 3
     AVOID_RIGHT = 4
     PASS_DOOR = 5
+    STOP = 6  # no way round: a dead end, a wall across the corridor
 
 
 class Failsafe(enum.IntEnum):
@@ -63,6 +64,7 @@ class FailsafeCause(enum.IntEnum):
     NODE_OFFLINE = 5
     FAULT = 6
     BLOCKED = 7  # wheels commanded, no motion measured (a stalled or blocked chair)
+    NO_PATH = 8  # the deliberative layer finds no way: a start or goal in an obstacle, no route
 
 
 class NodeType(enum.IntEnum):
@@ -187,7 +189,8 @@ class PoseHeading:
 
 @_message
 class Status:
-    """STATUS: navigation controller mode, maneuver, R_a (dimensionless penalty) and failsafe."""
+    """STATUS: navigation controller mode, maneuver and the DL's confidence in it (0 … 1),
+    failsafe, and R_a (dimensionless penalty)."""
 
     MESSAGE: ClassVar[str] = "STATUS"
     mode: DriveMode
@@ -195,6 +198,7 @@ class Status:
     failsafe: Failsafe
     failsafe_cause: FailsafeCause
     r_a: float
+    confidence: float = 0.0
 
 
 @_message

@@ -83,7 +83,7 @@ class Contact:
 
 @dataclass(frozen=True)
 class Goal:
-    """The navigation controller's goal (its last way-point) and when the chair reached it."""
+    """The navigation controller's goal (its ``goal``, else its route's end) and when the chair reached it."""
 
     position: tuple[float, float] | None  # m; None without a controller or a path
     time_to_goal_s: float | None  # first time within ``tolerance_m``; None if never
@@ -202,9 +202,9 @@ def contact(samples: Sequence[TruthSample]) -> Contact:
 
 def goal(navigation: NavigationNode, truth: np.ndarray) -> Goal:
     """The controller's goal and the first sample time within :data:`GOAL_TOLERANCE` of it."""
-    if navigation.path is None:
+    if navigation.config.destination is None:
         return Goal(None, None)
-    gx, gy = navigation.path.goal
+    gx, gy = navigation.config.destination
     near = np.hypot(truth[:, 1] - gx, truth[:, 2] - gy) <= GOAL_TOLERANCE
     reached = round(float(truth[np.argmax(near), 0]), 3) if near.any() else None
     return Goal((round(float(gx), 3), round(float(gy), 3)), reached)

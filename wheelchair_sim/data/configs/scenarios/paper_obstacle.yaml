@@ -1,9 +1,10 @@
 # The paper's collaborative obstacle avoidance (Kelouwani 2013, §3, Figures 3-10) with the
 # whole stack on the bus: the human drives straight from A (0, 0) to B (20, 0) at 0.8 m/s and
-# does not steer round the obstacle 12 m ahead; the deliberative layer's detour (way-points
-# below) leaves the human's line after 8 m, passes the obstacle 1 m to its left and rejoins
-# the line at 16 m. Shared mode (R_a = I): the sequencer blends the human's signal with the
-# autonomous module's. Try the other modes:
+# does not steer round the obstacle 12 m ahead. Nobody routes round it: the deliberative layer
+# sees the human's line run into the obstacle on its map, recognises AVOID, lays a detour to
+# the line beyond it and hands its confidence down as R_a (shared mode, docs/deliberative.md);
+# past the obstacle the chair is back on the human's line and the human drives on to B.
+# Try the other modes:
 #   wheelchair-sim run paper_obstacle --set navigation.mode=manual       (the human alone)
 #   wheelchair-sim run paper_obstacle --set navigation.mode=autonomous   (R_a = 0.01 I)
 #   wheelchair-sim run paper_obstacle --set navigation.r_a=5              (any R_a level)
@@ -23,9 +24,7 @@ nodes:
     node_id: 1
     params:
       mode: shared
-      maneuver: AVOID_LEFT
-      waypoints: [[0, 0], [2, 0], [4, 0], [6, 0], [7.5, 0], [9, 0.3], [10.5, 0.9], [12, 1.1],
-                  [13.5, 0.9], [15, 0.3], [16.5, 0], [18, 0], [20, 0]]
+      goal: [20, 0]
   - name: joystick
     type: scripted_joystick
     node_id: 2

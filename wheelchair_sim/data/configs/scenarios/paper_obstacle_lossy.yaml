@@ -1,6 +1,6 @@
 # The paper's obstacle scenario (paper_obstacle.yaml) on a lossy joystick link, with a human
-# who reacts: the same straight push from A (0, 0) to B (20, 0), the same detour in shared
-# mode, but 10 % of the JOYSTICK frames are lost, in bursts (a Gilbert-Elliott channel: a
+# who reacts: the same straight push from A (0, 0) to B (20, 0), the same detour the
+# deliberative layer lays in shared mode, but 10 % of the JOYSTICK frames are lost, in bursts (a Gilbert-Elliott channel: a
 # burst begins with probability 0.0055 a frame and ends with 0.05, so bursts of 20 frames,
 # 200 ms, on average and 10 % of frames lost in the long run). A burst longer than the
 # JOYSTICK watchdog's 75 ms trips the controller's failsafe: the chair brakes and stands, and
@@ -29,9 +29,7 @@ nodes:
     node_id: 1
     params:
       mode: shared
-      maneuver: AVOID_LEFT
-      waypoints: [[0, 0], [2, 0], [4, 0], [6, 0], [7.5, 0], [9, 0.3], [10.5, 0.9], [12, 1.1],
-                  [13.5, 0.9], [15, 0.3], [16.5, 0], [18, 0], [20, 0]]
+      goal: [20, 0]
   - name: joystick
     type: human
     node_id: 2
