@@ -12,7 +12,8 @@ scenario file (see ``nodes.registry``). A node
 - runs **periodic tasks** registered with :meth:`Node.every`, each on its own grid of the
   node's clock (``start + k·period``, so a task never drifts);
 - **sends** typed messages with :meth:`Node.send`; frames wait in the node's outbox until the
-  runtime takes them (:meth:`Node.take_outbox`), so a node never touches a bus;
+  runtime takes them (:meth:`Node.take_outbox`), so a node never touches a bus; they are light
+  ``protocol.frame.Frame`` records (a real-time runner makes ``can.Message`` of them);
 - gets its time only from the **injected clock** it was built with (seconds, a callable): the
   lockstep runner's simulated clock or the wall clock, the node cannot tell which;
 - beats its HEARTBEAT, keeps its peers' node table, sends SecOC freshness syncs when it has a
@@ -41,6 +42,7 @@ import can
 
 from ..protocol import EncodeError, Received, Receiver, Rejected, Transmitter
 from ..protocol import dbc, secoc
+from ..protocol.frame import Frame
 from ..protocol.heartbeat import HeartbeatSender, NodeTable, PeerState
 from ..protocol.messages import Health, Heartbeat, NodeState, NodeType
 from ..protocol.settings import ProtocolSettings
@@ -151,7 +153,7 @@ class Node:
         self._peer_states: dict[int, PeerState] = {}
         self.links_under_attack: set[tuple[int, str]] = set()  # (node id, message) now
         self._attack_noted: dict[tuple[int, str], float] = {}  # when each was last noted
-        self._outbox: list[can.Message] = []
+        self._outbox: list[Frame | can.Message] = []
         self._tasks: list[Task] = []
         self._due: list[tuple[float, int, Task]] = []  # heap: (next due, registration, task)
         self._logged_errors: set[str] = set()
@@ -175,7 +177,7 @@ class Node:
     def send(self, message: object) -> bool:
         """Queue ``message`` for the bus; False (counted, logged once) if it cannot be encoded."""
         try:
-            frame = self.transmitter.encode(message, self.clock())
+            frame = self.transmitter.frame(message, self.clock())
         except EncodeError as error:
             self.stats.encode_errors += 1
             self._log_once(f"encode:{type(message).__name__}", f"cannot send {error}")
@@ -201,7 +203,7 @@ class Node:
         """Called once before the first task runs; the node is then operational."""
         self.heartbeat.state = NodeState.OPERATIONAL
 
-    def handle(self, frame: can.Message) -> Received | Rejected | None:
+    def handle(self, frame: can.Message | Frame) -> Received | Rejected | None:
         """Take one frame off the bus: decode, check, count, dispatch. Never raises.
 
         A frame with this node's own id is its own, looped back by the bus (udp_multicast
@@ -253,8 +255,9 @@ class Node:
                 self._log_once(f"task:{task.name}:{type(error).__name__}",
                                f"task {task.name} failed: {error!r}")
 
-    def take_outbox(self) -> list[can.Message]:
-        """The frames sent since the last call, oldest first."""
+    def take_outbox(self) -> list[Frame | can.Message]:
+        """The frames sent since the last call, oldest first (``Frame`` records; SecOC syncs
+        as ``can.Message``)."""
         frames, self._outbox = self._outbox, []
         return frames
 

@@ -11,12 +11,16 @@ itself, all derived from it:
   (4 bits), ``mac`` (any width). Their positions come from the DBC; the link layer sets and
   reads them as bit fields of the little-endian frame, it never lays out a frame itself.
 - **Data id** (E2E): the message's ``E2EDataID`` attribute times 128 plus the node id.
+- **Codec**: each message's encoder and decoder compiled once from its signal definitions
+  (``codec``), taking and giving the typed message's fields in order; cantools stays the
+  reference they are tested against.
 """
 from __future__ import annotations
 
 import dataclasses
 import enum
 import functools
+import operator
 import typing
 from pathlib import Path
 
@@ -26,6 +30,7 @@ from cantools.database.can import Message, Signal
 from ..config import ConfigError
 from ..resources import config_path
 from . import messages
+from .codec import MessageCodec
 
 FUNCTION_SHIFT = 7
 NODE_MASK = 0x7F
@@ -91,6 +96,14 @@ class MessageSpec:
     crc: BitField | None
     counter: BitField | None
     mac: BitField | None
+    field_checks: tuple[SignalCheck, ...]  # ``checks`` in the typed message's field order
+    #: the typed message's field values, as a tuple in field order
+    values: typing.Callable[[object], tuple]
+    #: the payload (an integer, little-endian) of the field values in order, then the counter
+    #: if the message has one; crc and mac zero
+    encode: typing.Callable[..., int]
+    #: the field values in order from the payload (an integer, little-endian)
+    decode: typing.Callable[[int], tuple]
 
     def data_id(self, node_id: int) -> int:
         return (self.e2e_data_id << FUNCTION_SHIFT) | node_id
@@ -144,6 +157,11 @@ def _spec(message: Message, source: str) -> MessageSpec:
     enums = tuple((name, hints[name]) for name in fields if issubclass(hints[name], enum.IntEnum))
     attributes = message.dbc.attributes if message.dbc else {}
     data_id = attributes["E2EDataID"].value if "E2EDataID" in attributes else 0
+    try:
+        codec = MessageCodec(message)
+    except ValueError as error:
+        raise ConfigError(f"{where}: {error}") from None
+    checks = {signal.name: _check(signal, where) for signal in payload}
     return MessageSpec(
         name=message.name,
         function_code=message.frame_id >> FUNCTION_SHIFT,
@@ -155,10 +173,14 @@ def _spec(message: Message, source: str) -> MessageSpec:
         fields=tuple(signal.name for signal in payload),
         enums=enums,
         converters=tuple((name, dict(enums).get(name)) for name in (field.name for field in dataclasses.fields(cls))),
-        checks=tuple(_check(signal, where) for signal in payload),
+        checks=tuple(checks.values()),
         crc=link.get("crc"),
         counter=link.get("counter"),
         mac=link.get("mac"),
+        field_checks=tuple(checks[name] for name in fields),
+        values=operator.attrgetter(*fields) if len(fields) > 1 else lambda message: (getattr(message, fields[0]),),
+        encode=codec.encoder(fields + (("counter",) if "counter" in link else ())),
+        decode=codec.decoder(fields),
     )
 
 

@@ -1,10 +1,13 @@
 """The link layer: typed message -> protected frame, and the one decode path back.
 
-``Transmitter`` (one per sending node) turns a typed message into a ``can.Message``: it fills
-the rolling counter, the truncated MAC when a key is set (see ``secoc``) and the CRC (see
-``e2e``), all at the places the DBC gives them.
+``Transmitter`` (one per sending node) turns a typed message into a frame: a light
+``frame.Frame`` (:meth:`Transmitter.frame`, what a node's outbox holds) or a ``can.Message``
+(:meth:`Transmitter.encode`). It fills the rolling counter, the truncated MAC when a key is set
+(see ``secoc``) and the CRC (see ``e2e``), all at the places the DBC gives them, through the
+message's encoder compiled from the DBC (see ``codec``).
 
-``Receiver`` (one per receiving node) turns any ``can.Message`` into either ``Received`` (a
+``Receiver`` (one per receiving node) turns any ``can.Message`` or ``Frame`` into either
+``Received`` (a
 typed message and its sender) or ``Rejected`` (a ``Reason``), counted per link in a
 ``LinkMonitor`` and in total. Every frame, SECOC_SYNC included, takes one path; it checks, in
 order: a classic data frame, a known identifier, the DBC length, the CRC, the counter (replayed,
@@ -25,6 +28,7 @@ from collections.abc import Callable
 import can
 
 from . import dbc, e2e, secoc
+from .frame import Frame
 from .link_monitor import LinkMonitor, LinkTimeouts
 from .messages import CommandLink, FreshnessSync
 from .settings import ProtocolSettings
@@ -107,13 +111,16 @@ class Transmitter:
         self._command_links.update(CommandLink[name] for name in sends)
 
     def encode(self, message, timestamp: float = 0.0) -> can.Message:
+        """The frame for ``message`` (a typed message from ``messages``) as a ``can.Message``."""
+        return self.frame(message, timestamp).to_message()
+
+    def frame(self, message, timestamp: float = 0.0) -> Frame:
         """The frame for ``message`` (a typed message from ``messages``)."""
         spec = self._catalog.by_class[type(message)]
-        values = {}
+        values = spec.values(message)
         # The DBC range is checked here rather than by cantools' strict mode: the same rule,
         # without its per-call overhead, and NaN (which compares false with everything) refused.
-        for check in spec.checks:
-            value = getattr(message, check.name)
+        for check, value in zip(spec.field_checks, values):
             try:
                 in_range = check.minimum <= value <= check.maximum
             except TypeError:
@@ -125,34 +132,26 @@ class Transmitter:
                                   f"[{check.minimum:g}, {check.maximum:g}]")
             if check.choices is not None and value not in check.choices:
                 raise EncodeError(f"{spec.name}.{check.name}={value} is none of the DBC's values")
-            values[check.name] = value
-        if spec.counter is not None:
-            freshness = self._next.get(spec.function_code, self._start)
-            self._next[spec.function_code] = freshness + 1
-            if spec.authenticated:
-                self._command_links.add(CommandLink(spec.function_code))
-            values["counter"] = freshness & 0xF
-        else:  # SECOC_SYNC: its freshness is the value it carries
-            freshness = message.freshness_high << secoc.TRUNCATED_BITS
-        if spec.crc is not None:
-            values["crc"] = 0
-        if spec.mac is not None:
-            values["mac"] = 0
         try:
-            data = spec.dbc.encode(values, scaling=True, strict=False)
-        except Exception as error:  # a value cantools cannot convert
+            if spec.counter is not None:
+                freshness = self._next.get(spec.function_code, self._start)
+                self._next[spec.function_code] = freshness + 1
+                if spec.authenticated:
+                    self._command_links.add(CommandLink(spec.function_code))
+                bits = spec.encode(*values, freshness & 0xF)  # crc and mac zero
+            else:  # SECOC_SYNC: its freshness is the value it carries
+                freshness = message.freshness_high << secoc.TRUNCATED_BITS
+                bits = spec.encode(*values)
+        except Exception as error:  # a value the layout cannot hold (too wide for its bits)
             raise EncodeError(f"{spec.name}: {error}") from None
-        return self._frame(spec, int.from_bytes(data, "little"), freshness, timestamp)
-
-    def _frame(self, spec: dbc.MessageSpec, frame: int, freshness: int, timestamp: float) -> can.Message:
-        can_id = dbc.frame_id(spec.function_code, self.node_id)
+        can_id = (spec.function_code << dbc.FUNCTION_SHIFT) | self.node_id
         if spec.mac is not None and self._key is not None:
-            unprotected = frame.to_bytes(spec.length, "little")
-            frame = spec.mac.put(frame, self._key.mac(secoc.mac_input(can_id, freshness, unprotected), spec.mac.length))
-        data = bytearray(frame.to_bytes(spec.length, "little"))
+            unprotected = bits.to_bytes(spec.length, "little")
+            bits = spec.mac.put(bits, self._key.mac(secoc.mac_input(can_id, freshness, unprotected), spec.mac.length))
+        data = bits.to_bytes(spec.length, "little")
         if spec.crc is not None:  # byte 0, over the rest
-            data[0] = e2e.frame_crc(spec.data_id(self.node_id), data[1:])
-        return can.Message(arbitration_id=can_id, data=data, is_extended_id=False, timestamp=timestamp)
+            data = bytes((e2e.frame_crc(spec.data_id(self.node_id), data[1:]),)) + data[1:]
+        return Frame(can_id, data, timestamp)
 
     def sync_frames(self, timestamp: float = 0.0) -> list[can.Message]:
         """SECOC_SYNC for every command link of this node (none without a key)."""
@@ -232,7 +231,7 @@ class Receiver:
         return link
 
     # -- the decode path ---------------------------------------------------------------------
-    def receive(self, frame: can.Message) -> Received | Rejected:
+    def receive(self, frame: can.Message | Frame) -> Received | Rejected:
         """``Received`` with a typed message, or ``Rejected`` with the reason (counted)."""
         try:
             return self._receive(frame)
@@ -240,7 +239,7 @@ class Receiver:
             return self._reject(Reason.OUT_OF_RANGE, getattr(frame, "arbitration_id", -1), None, None,
                                 detail=f"undecodable: {type(error).__name__}")
 
-    def _receive(self, frame: can.Message) -> Received | Rejected:
+    def _receive(self, frame: can.Message | Frame) -> Received | Rejected:
         can_id = frame.arbitration_id
         if frame.is_error_frame or frame.is_remote_frame or frame.is_fd:
             return self._reject(Reason.NOT_DATA_FRAME, can_id, None, None)
@@ -266,11 +265,12 @@ class Receiver:
             if isinstance(result, Rejected):
                 return result
             lost = result
-        values = spec.dbc.decode(data, decode_choices=False, scaling=True)
+        values = spec.decode(bits)
         problem = self._check_values(spec, values)
         if problem is not None:
             return self._reject(problem[0], can_id, node_id, spec, link, problem[1])
-        message = self._typed(spec, values)
+        message = spec.cls(*[value if convert is None else convert(value)
+                             for value, (_, convert) in zip(values, spec.converters)])
         if spec.name == _SYNC and self._key is not None:
             refused = self._apply_sync(message, spec, can_id, node_id, link, bits)
             if refused is not None:
@@ -357,9 +357,8 @@ class Receiver:
         return expected == spec.mac.get(bits)
 
     @staticmethod
-    def _check_values(spec: dbc.MessageSpec, values: dict) -> tuple[Reason, str] | None:
-        for check in spec.checks:
-            value = values[check.name]
+    def _check_values(spec: dbc.MessageSpec, values: tuple) -> tuple[Reason, str] | None:
+        for check, value in zip(spec.field_checks, values):
             if check.is_float and value != value:
                 return Reason.NAN, check.name
             if not check.minimum - check.tolerance <= value <= check.maximum + check.tolerance:
@@ -367,11 +366,6 @@ class Receiver:
             if check.choices is not None and value not in check.choices:
                 return Reason.OUT_OF_RANGE, f"{check.name}={value} has no meaning"
         return None
-
-    @staticmethod
-    def _typed(spec: dbc.MessageSpec, values: dict):
-        return spec.cls(*[values[name] if convert is None else convert(values[name])
-                          for name, convert in spec.converters])
 
     def _reject(self, reason: Reason, can_id: int, node_id: int | None, spec: dbc.MessageSpec | None,
                 link: _Link | None = None, detail: str = "") -> Rejected:

@@ -39,7 +39,7 @@ from ..protocol import dbc, secoc
 from .impairments import ImpairedLink
 from .. import seeds
 from .progress import RunProgress
-from .recorder import LOG_CHANNEL, RunRecorder
+from .recorder import RunRecorder
 from .scenario import LoadedScenario
 from .wire import wire_time
 
@@ -211,7 +211,7 @@ class LockstepRun:
         now = self.clock.now
         # the frame as it appears on the wire: stamped with the time it finished (a frame in
         # a node's outbox is the runner's from then on, so it is stamped in place)
-        frame.timestamp, frame.channel = now, LOG_CHANNEL
+        frame.timestamp = now
         code = frame.arbitration_id >> dbc.FUNCTION_SHIFT
         self.bus.frames += 1
         name = self._names.get(code, "unknown")

@@ -52,6 +52,7 @@ from ..nodes import registry
 from ..nodes.base import Node
 from ..protocol import dbc, secoc
 from ..protocol.bus import BusError, is_undecodable_frame, open_bus
+from ..protocol.frame import as_message
 from ..protocol.link import Rejected
 from .scenario import LoadedScenario
 
@@ -286,7 +287,7 @@ class RealTimeRunner:
             return
         for index, frame in enumerate(frames):
             try:
-                self.bus.send(frame, timeout=0.01)
+                self.bus.send(as_message(frame), timeout=0.01)
             except (can.CanError, OSError) as error:  # ENOBUFS, a bus-off controller, ...
                 self.stats.send_errors += len(frames) - index
                 self.stats.send_backoffs += 1

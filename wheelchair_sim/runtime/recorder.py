@@ -4,7 +4,9 @@
   ``blf`` too): every frame that went over the wire, in the order it finished, stamped with
   the simulated time it finished and the channel :data:`LOG_CHANNEL`, written through
   python-can's own writers (``can.Logger``), so ``can.player`` and ``wheelchair-sim replay``
-  read it back;
+  read it back; frames are kept as they were recorded (time, identifier, payload) and handed to
+  the writer as ``can.Message`` in batches of :data:`LOG_BATCH`, so a run's bus carries light
+  ``protocol.frame.Frame`` records and the writer's cost comes in one loop;
 - ``scenario.yaml``: the scenario as run, with its world and protocol settings inline, so that
   the run can be replayed or run again from its folder alone;
 - ``summary.json``: the run's summary (the bus, the impairments, every node's
@@ -26,6 +28,7 @@ if TYPE_CHECKING:
     from .metrics import RunMetrics
 
 LOG_CHANNEL = "vcan0"  # the channel name written in logs, so can.player can put them on vcan0
+LOG_BATCH = 4096  # frames kept before they are written
 SCENARIO_FILE, SUMMARY_FILE, METRICS_FILE = "scenario.yaml", "summary.json", "metrics.json"
 
 
@@ -43,15 +46,33 @@ class RunRecorder:
         scenario = loaded.scenario
         self.log_path = self.out_dir / f"bus.{scenario.log.format}"
         self._writer = can.Logger(str(self.log_path))
-        #: ``record(frame)``: write one frame, stamped as it is, to the bus log
-        self.record = self._writer.on_message_received
+        self._pending: list[tuple] = []
         dumped = scenario.model_dump(mode="json", exclude_defaults=True)
         dumped["world"] = loaded.world.model_dump(mode="json", exclude_defaults=True)
         dumped["protocol"] = loaded.protocol.model_dump(mode="json", exclude_defaults=True)
         (self.out_dir / SCENARIO_FILE).write_text(yaml.safe_dump(dumped, sort_keys=False))
 
+    def record(self, frame) -> None:
+        """Write ``frame`` (a ``Frame`` or ``can.Message``), stamped as it is now, to the bus log.
+
+        What is written is the frame as it is at this call: the runner may stamp the same
+        object again (an impairment's duplicate)."""
+        pending = self._pending
+        pending.append((frame.timestamp, frame.arbitration_id, frame.is_extended_id, bytes(frame.data)))
+        if len(pending) >= LOG_BATCH:
+            self._write_pending()
+
+    def _write_pending(self) -> None:
+        write, message = self._writer.on_message_received, can.Message
+        for timestamp, arbitration_id, extended, data in self._pending:
+            write(message(timestamp=timestamp, arbitration_id=arbitration_id, is_extended_id=extended,
+                          data=data, channel=LOG_CHANNEL))
+        self._pending.clear()
+
     def close_log(self) -> None:
-        """Flush and close the bus log (frames recorded afterwards are an error)."""
+        """Write what is kept, flush and close the bus log (frames recorded afterwards are an
+        error)."""
+        self._write_pending()
         self._writer.stop()
 
     def write_summary(self, summary: dict) -> Path:
