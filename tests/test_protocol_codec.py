@@ -149,3 +149,20 @@ def test_a_multiplexed_message_is_refused():
         database_format="dbc")
     with pytest.raises(ValueError, match="multiplexed"):
         MessageCodec(database.messages[0])
+
+
+def test_limits_are_checked_in_the_generated_function():
+    from wheelchair_sim.protocol.codec import OutOfLimits
+    codec = MessageCodec(MESSAGES["STATUS"])
+    limits = [(0, 2, frozenset({0, 1, 2})), None, (0.0, 1e12, None)]
+    encode = codec.encoder(("mode", "counter", "r_a"), limits)
+    assert encode(2, 3, 1.0) == codec.encoder(("mode", "counter", "r_a"))(2, 3, 1.0)
+    for values, index in [((3, 0, 1.0), 0), ((1, 0, -1.0), 2), ((1, 0, math.nan), 2)]:
+        with pytest.raises(OutOfLimits) as raised:
+            encode(*values)
+        assert raised.value.index == index
+    decode = codec.decoder(("r_a",), [(0.0, 1e12, None)])
+    nan = int.from_bytes(struct.pack("<f", math.nan), "little") << 32
+    with pytest.raises(OutOfLimits):
+        decode(nan)
+    assert decode(int.from_bytes(struct.pack("<f", 0.5), "little") << 32) == (0.5,)

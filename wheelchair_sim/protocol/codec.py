@@ -12,9 +12,10 @@ start-bit rule (``cantools.database.utils.start_bit``). So a changed DBC (a new 
 message) needs no code change, and ``tests/test_protocol_codec.py`` checks every message against
 cantools bit for bit.
 
-What the generated functions do not do, the caller does: range checks (the link layer checks
-DBC ranges itself, see ``link``), value tables (values stay numbers), multiplexed messages
-(refused: the bus has none).
+Given ``limits`` (each value's bounds and allowed values), an encoder or decoder also checks
+every value in one comparison and raises :class:`OutOfLimits` naming the first that fails (a
+NaN fails every bound); saying why is left to the caller (the link layer, see ``link``). Value
+tables stay numbers; multiplexed messages are refused (the bus has none).
 
     codec = MessageCodec(database.get_message_by_name("WHEEL_CMD"))
     encode = codec.encoder(("left", "right", "mode", "counter"))  # other signals are zero
@@ -49,7 +50,17 @@ def _bits_float(raw: int, fmt: struct.Struct) -> float:
     return fmt.unpack(raw.to_bytes(fmt.size, "big"))[0]
 
 
-_HELPERS = {"_linear_integer_raw": _linear_integer_raw, "_float_bits": _float_bits,
+class OutOfLimits(ValueError):
+    """A value outside the limits an encoder or decoder was made with; ``index`` is its place."""
+
+    def __init__(self, index: int) -> None:
+        super().__init__(index)
+        self.index = index
+
+
+Limits = tuple[float, float, "frozenset[int] | None"]  # lowest, highest, allowed values or None
+
+_HELPERS = {"OutOfLimits": OutOfLimits, "_linear_integer_raw": _linear_integer_raw, "_float_bits": _float_bits,
             "_bits_float": _bits_float, "_f32": _FLOAT_FORMATS[32], "_f64": _FLOAT_FORMATS[64],
             "_from_bytes": int.from_bytes}
 
@@ -130,13 +141,15 @@ class MessageCodec:
             raise KeyError(f"{self.name}: no signal {', '.join(unknown)}")
         return names
 
-    def encoder(self, names: Iterable[str]) -> Callable[..., int]:
+    def encoder(self, names: Iterable[str], limits: Iterable[Limits | None] = ()) -> Callable[..., int]:
         """A function of the physical values of ``names`` (in that order) returning the payload
         as an integer (little-endian); signals not named are zero. It raises OverflowError for a
         raw value that does not fit its bits (as cantools' bitstruct refuses one); a value in the
-        DBC range always fits when the DBC's range does."""
+        DBC range always fits when the DBC's range does. With ``limits`` (one per name, or
+        None), it first checks each value (:class:`OutOfLimits`)."""
         names = self._check_names(names)
         lines = [f"def encode({', '.join(f'v{i}' for i in range(len(names)))}):"]
+        constants = self._limit_lines(lines, [f"v{i}" for i in range(len(names))], tuple(limits))
         little, big = [], []
         for index, name in enumerate(names):
             signal = self.signals[name]
@@ -153,12 +166,14 @@ class MessageCodec:
             lines.append(f"    big = {' | '.join(big)}")
             little.append(f"_from_bytes(big.to_bytes({self.length}, 'big'), 'little')")
         lines.append(f"    return {' | '.join(little)}")
-        return self._compile("encode", names, lines)
+        return self._compile("encode", names, lines, constants)
 
-    def decoder(self, names: Iterable[str]) -> Callable[[int], tuple]:
+    def decoder(self, names: Iterable[str], limits: Iterable[Limits | None] = ()) -> Callable[[int], tuple]:
         """A function of the payload as an integer (little-endian) returning the physical values
-        of ``names``, in that order, as ``cantools`` decodes them (``decode_choices=False``)."""
+        of ``names``, in that order, as ``cantools`` decodes them (``decode_choices=False``).
+        With ``limits`` (one per name, or None), it checks each value (:class:`OutOfLimits`)."""
         names = self._check_names(names)
+        limits = tuple(limits)
         lines = ["def decode(bits):"]
         if self.big_endian:
             lines.append(f"    big = _from_bytes(bits.to_bytes({self.length}, 'little'), 'big')")
@@ -169,9 +184,29 @@ class MessageCodec:
             if signal.is_signed and not signal.is_float:
                 lines.append(f"    if r{index} >= {1 << (signal.length - 1)}:")
                 lines.append(f"        r{index} -= {1 << signal.length}")
-        values = ", ".join(self._from_raw(self.signals[name], f"r{i}") for i, name in enumerate(names))
+        for index, name in enumerate(names):
+            lines.append(f"    p{index} = {self._from_raw(self.signals[name], f'r{index}')}")
+        constants = self._limit_lines(lines, [f"p{i}" for i in range(len(names))], limits)
+        values = ", ".join(f"p{i}" for i in range(len(names)))
         lines.append(f"    return ({values}{',' if len(names) == 1 else ''})")
-        return self._compile("decode", names, lines)
+        return self._compile("decode", names, lines, constants)
+
+    @staticmethod
+    def _limit_lines(lines: list[str], values: list[str], limits: tuple) -> dict:
+        """Append a check of each value against its limits; the sets of allowed values."""
+        constants = {}
+        for index, (value, limit) in enumerate(zip(values, limits)):
+            if limit is None:
+                continue
+            low, high, allowed = limit
+            constants[f"low{index}"], constants[f"high{index}"] = float(low), float(high)
+            test = f"low{index} <= {value} <= high{index}"
+            if allowed is not None:
+                constants[f"allowed{index}"] = frozenset(allowed)
+                test += f" and {value} in allowed{index}"
+            lines.append(f"    if not ({test}):")
+            lines.append(f"        raise OutOfLimits({index})")
+        return constants
 
     def _range_fits(self, signal: Signal, low: int, high: int) -> bool:
         """Whether every physical value in the DBC range maps to a raw value in ``low..high``."""
@@ -182,10 +217,10 @@ class MessageCodec:
         ends = [round((limit - offset) / scale) for limit in (signal.minimum, signal.maximum)]
         return low <= min(ends) and max(ends) <= high
 
-    def _compile(self, kind: str, names: tuple[str, ...], lines: list[str]) -> Callable:
+    def _compile(self, kind: str, names: tuple[str, ...], lines: list[str], constants: dict) -> Callable:
         source = "\n".join(lines) + "\n"
         self.sources[(kind, names)] = source
-        namespace = dict(_HELPERS)
+        namespace = dict(_HELPERS) | constants
         exec(compile(source, f"<{self.name} {kind} {', '.join(names)}>", "exec"), namespace)
         return namespace[kind]
 

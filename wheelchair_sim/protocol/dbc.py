@@ -100,10 +100,15 @@ class MessageSpec:
     #: the typed message's field values, as a tuple in field order
     values: typing.Callable[[object], tuple]
     #: the payload (an integer, little-endian) of the field values in order, then the counter
-    #: if the message has one; crc and mac zero
+    #: if the message has one; crc and mac zero; ``codec.OutOfLimits`` for a value out of its
+    #: DBC range or value table (NaN included)
     encode: typing.Callable[..., int]
-    #: the field values in order from the payload (an integer, little-endian)
+    #: the field values in order from the payload (an integer, little-endian);
+    #: ``codec.OutOfLimits`` for one out of its range (within half a step) or table, or NaN
     decode: typing.Callable[[int], tuple]
+    decode_unchecked: typing.Callable[[int], tuple]  # ``decode`` without the checks
+    #: the typed message from the decoded field values (value tables as their enums)
+    typed: typing.Callable[[tuple], object]
 
     def data_id(self, node_id: int) -> int:
         return (self.e2e_data_id << FUNCTION_SHIFT) | node_id
@@ -179,9 +184,27 @@ def _spec(message: Message, source: str) -> MessageSpec:
         mac=link.get("mac"),
         field_checks=tuple(checks[name] for name in fields),
         values=operator.attrgetter(*fields) if len(fields) > 1 else lambda message: (getattr(message, fields[0]),),
-        encode=codec.encoder(fields + (("counter",) if "counter" in link else ())),
-        decode=codec.decoder(fields),
+        encode=codec.encoder(fields + (("counter",) if "counter" in link else ()),
+                             [(checks[name].minimum, checks[name].maximum, checks[name].choices)
+                              for name in fields]),
+        decode=codec.decoder(fields, [(checks[name].minimum - checks[name].tolerance,
+                                       checks[name].maximum + checks[name].tolerance, checks[name].choices)
+                                      for name in fields]),
+        decode_unchecked=codec.decoder(fields),
+        typed=_typed(cls, [dict(enums).get(name) for name in fields]),
     )
+
+
+def _typed(cls: type, enums: list[type | None]) -> typing.Callable[[tuple], object]:
+    """``cls`` from its field values; a value of a value table becomes its enum member by a
+    lookup (a value the enum lacks raises KeyError)."""
+    if not any(enums):
+        return lambda values: cls(*values)
+    members = [None if kind is None else kind._value2member_map_.__getitem__ for kind in enums]
+
+    def typed(values: tuple) -> object:
+        return cls(*[value if member is None else member(value) for value, member in zip(values, members)])
+    return typed
 
 
 def _bit_field(signal: Signal, where: str) -> BitField:

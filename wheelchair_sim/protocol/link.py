@@ -28,6 +28,7 @@ from collections.abc import Callable
 import can
 
 from . import dbc, e2e, secoc
+from .codec import OutOfLimits
 from .frame import Frame
 from .link_monitor import LinkMonitor, LinkTimeouts
 from .messages import CommandLink, FreshnessSync
@@ -118,32 +119,18 @@ class Transmitter:
         """The frame for ``message`` (a typed message from ``messages``)."""
         spec = self._catalog.by_class[type(message)]
         values = spec.values(message)
-        # The DBC range is checked here rather than by cantools' strict mode: the same rule,
-        # without its per-call overhead, and NaN (which compares false with everything) refused.
-        for check, value in zip(spec.field_checks, values):
-            try:
-                in_range = check.minimum <= value <= check.maximum
-            except TypeError:
-                raise EncodeError(f"{spec.name}.{check.name} is {value!r}, not a number") from None
-            if not in_range:
-                if value != value or value in (math.inf, -math.inf):
-                    raise EncodeError(f"{spec.name}.{check.name} is {value}; only finite values can be sent")
-                raise EncodeError(f"{spec.name}.{check.name}={value} is outside its DBC range "
-                                  f"[{check.minimum:g}, {check.maximum:g}]")
-            if check.choices is not None and value not in check.choices:
-                raise EncodeError(f"{spec.name}.{check.name}={value} is none of the DBC's values")
         try:
             if spec.counter is not None:
                 freshness = self._next.get(spec.function_code, self._start)
+                bits = spec.encode(*values, freshness & 0xF)  # crc and mac zero
                 self._next[spec.function_code] = freshness + 1
                 if spec.authenticated:
                     self._command_links.add(CommandLink(spec.function_code))
-                bits = spec.encode(*values, freshness & 0xF)  # crc and mac zero
             else:  # SECOC_SYNC: its freshness is the value it carries
                 freshness = message.freshness_high << secoc.TRUNCATED_BITS
                 bits = spec.encode(*values)
-        except Exception as error:  # a value the layout cannot hold (too wide for its bits)
-            raise EncodeError(f"{spec.name}: {error}") from None
+        except Exception:  # a value out of its DBC range, not a number, or too wide for its bits
+            raise self._encode_error(spec, values) from None
         can_id = (spec.function_code << dbc.FUNCTION_SHIFT) | self.node_id
         if spec.mac is not None and self._key is not None:
             unprotected = bits.to_bytes(spec.length, "little")
@@ -152,6 +139,25 @@ class Transmitter:
         if spec.crc is not None:  # byte 0, over the rest
             data = bytes((e2e.frame_crc(spec.data_id(self.node_id), data[1:]),)) + data[1:]
         return Frame(can_id, data, timestamp)
+
+    @staticmethod
+    def _encode_error(spec: dbc.MessageSpec, values: tuple) -> EncodeError:
+        """Why ``values`` cannot be sent. The encoder checks the DBC range itself rather than
+        cantools' strict mode: the same rule, in one comparison, NaN (which compares false with
+        everything) refused; this says which rule failed."""
+        for check, value in zip(spec.field_checks, values):
+            try:
+                in_range = check.minimum <= value <= check.maximum
+            except TypeError:
+                return EncodeError(f"{spec.name}.{check.name} is {value!r}, not a number")
+            if not in_range:
+                if value != value or value in (math.inf, -math.inf):
+                    return EncodeError(f"{spec.name}.{check.name} is {value}; only finite values can be sent")
+                return EncodeError(f"{spec.name}.{check.name}={value} is outside its DBC range "
+                                   f"[{check.minimum:g}, {check.maximum:g}]")
+            if check.choices is not None and value not in check.choices:
+                return EncodeError(f"{spec.name}.{check.name}={value} is none of the DBC's values")
+        return EncodeError(f"{spec.name}: a value does not fit its bits")
 
     def sync_frames(self, timestamp: float = 0.0) -> list[can.Message]:
         """SECOC_SYNC for every command link of this node (none without a key)."""
@@ -265,12 +271,12 @@ class Receiver:
             if isinstance(result, Rejected):
                 return result
             lost = result
-        values = spec.decode(bits)
-        problem = self._check_values(spec, values)
-        if problem is not None:
-            return self._reject(problem[0], can_id, node_id, spec, link, problem[1])
-        message = spec.cls(*[value if convert is None else convert(value)
-                             for value, (_, convert) in zip(values, spec.converters)])
+        try:
+            values = spec.decode(bits)
+        except OutOfLimits:
+            reason, detail = self._check_values(spec, spec.decode_unchecked(bits)) or (Reason.OUT_OF_RANGE, "")
+            return self._reject(reason, can_id, node_id, spec, link, detail)
+        message = spec.typed(values)
         if spec.name == _SYNC and self._key is not None:
             refused = self._apply_sync(message, spec, can_id, node_id, link, bits)
             if refused is not None:
