@@ -2,29 +2,107 @@
 
 The run: the ``joystick_drive`` scenario stretched to 60 s (plant, manual drive, scripted
 joystick and all their bus traffic: heartbeats, WHEEL_CMD, JOYSTICK, WHEEL_ODOM and IMU at
-100 Hz, encoded, checked, arbitrated on the simulated wire, decoded, logged to a candump file).
-The baseline: a bare ``Plant`` in the same world stepping the same 60 s through the same
-wheel set-points (those the plant node applied, replayed at 20 Hz), in the same process. Rounds alternate and medians are reported (noisy machines).
+100 Hz, encoded, checked, arbitrated on the simulated wire, decoded, logged to a candump file),
+or another shipped scenario (``--scenario paper_obstacle``: the estimator and the navigation
+controller too). The baseline: a bare ``Plant`` in the same world stepping the same time
+through the same wheel set-points (those the plant node applied, replayed at 20 Hz), in the
+same process. Rounds alternate and medians are reported (noisy machines).
 
-    python benchmarks/lockstep_speed.py [--seconds 60] [--rounds 3]
+Then one more run, timed per stage, gives where the stack's time goes: ``physics``
+(``Plant.step``), ``sensors`` (encoders, IMU, contacts, clearances), ``encode``
+(``Transmitter.frame``), ``decode`` (``Receiver.receive``, every check), ``wire``
+(arbitration and wire time), ``log`` (the recorder), each node type's ``handlers``
+(``on_message``) and ``tasks`` (``run_due``), and ``runner`` (the rest: the event loop and
+frame dispatch). Each stage's time is exclusive (a task's time excludes the physics, encoding
+and sensing it calls); the timers cost about 1 µs a call, so this run is slower than the
+others, and its shares, not its total, are the figures (``stages_share``).
+
+    python benchmarks/lockstep_speed.py [--seconds 60] [--rounds 3] [--scenario NAME]
 
 The last line printed is a JSON object of the figures.
 """
 from __future__ import annotations
 
 import argparse
+import collections
 import json
 import statistics
 import tempfile
 import time
 
+from wheelchair_sim.nodes.base import Node
 from wheelchair_sim.plant.simulation import Plant
-from wheelchair_sim.runtime.lockstep import run_scenario
+from wheelchair_sim.protocol.link import Receiver, Transmitter
+from wheelchair_sim.runtime.lockstep import LockstepRun, run_scenario
+from wheelchair_sim.runtime.recorder import RunRecorder
 from wheelchair_sim.runtime.scenario import load_scenario
 
 
-def lockstep(seconds: float, folder: str):
-    loaded = load_scenario("joystick_drive", duration=seconds)
+class StageTimes:
+    """Exclusive wall time per stage of methods wrapped while it is in a ``with`` block."""
+
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = collections.defaultdict(float)
+        self._children = [0.0]  # time of the calls nested in each open call
+        self._patches = []
+
+    def wrap(self, owner: type, name: str, stage) -> None:
+        """Time ``owner.name`` as ``stage`` (a name, or a function of the instance)."""
+        original = getattr(owner, name)
+        seconds, children, clock = self.seconds, self._children, time.perf_counter
+
+        def timed(instance, *args, **kwargs):
+            children.append(0.0)
+            start = clock()
+            try:
+                return original(instance, *args, **kwargs)
+            finally:
+                elapsed = clock() - start
+                label = stage if isinstance(stage, str) else stage(instance)
+                seconds[label] += elapsed - children.pop()
+                children[-1] += elapsed
+        self._patches.append((owner, name, original))
+        setattr(owner, name, timed)
+
+    def __enter__(self) -> "StageTimes":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for owner, name, original in reversed(self._patches):
+            setattr(owner, name, original)
+
+
+def staged(scenario: str, seconds: float, folder: str) -> tuple[dict[str, float], float]:
+    """Exclusive seconds per stage of one run, and its wall time."""
+    with StageTimes() as stages:
+        stages.wrap(Plant, "step", "physics")
+        for sensor in ("encoder_ticks", "imu_sample", "contacts", "clearances"):
+            stages.wrap(Plant, sensor, "sensors")
+        stages.wrap(Transmitter, "frame", "encode")
+        stages.wrap(Receiver, "receive", "decode")
+        stages.wrap(LockstepRun, "_start_transmission", "wire")
+        stages.wrap(LockstepRun, "_offer", "wire")
+        stages.wrap(RunRecorder, "record", "log")
+        stages.wrap(RunRecorder, "close_log", "log")
+        for node_type in {type(node) for node in _node_classes()}:
+            if "on_message" in vars(node_type):
+                stages.wrap(node_type, "on_message", lambda node: f"handlers {type(node).__name__}")
+        stages.wrap(Node, "run_due", lambda node: f"tasks {type(node).__name__}")
+        stages.wrap(LockstepRun, "run", "runner")
+        loaded = load_scenario(scenario, duration=seconds)
+        start = time.perf_counter()
+        run_scenario(loaded, folder)
+        wall = time.perf_counter() - start
+    return dict(stages.seconds), wall
+
+
+def _node_classes():
+    from wheelchair_sim.nodes.registry import node_types
+    return [cls.__new__(cls) for cls in node_types().values()]
+
+
+def lockstep(scenario: str, seconds: float, folder: str):
+    loaded = load_scenario(scenario, duration=seconds)
     start = time.perf_counter()
     result = run_scenario(loaded, folder)
     wall = time.perf_counter() - start
@@ -33,8 +111,8 @@ def lockstep(seconds: float, folder: str):
     return wall, result.bus.frames, schedule
 
 
-def bare(seconds: float, schedule) -> float:
-    loaded = load_scenario("joystick_drive")
+def bare(scenario: str, seconds: float, schedule) -> float:
+    loaded = load_scenario(scenario)
     with Plant(loaded.world) as plant:
         start = time.perf_counter()
         for (when, set_points), (until, _) in zip(schedule, schedule[1:] + [(seconds, None)]):
@@ -47,15 +125,21 @@ def main() -> None:
     options = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     options.add_argument("--seconds", type=float, default=60.0, help="simulated seconds a round")
     options.add_argument("--rounds", type=int, default=3)
+    options.add_argument("--scenario", default="joystick_drive", help="a shipped scenario with a plant")
     args = options.parse_args()
     stack, plain, frames = [], [], 0
     with tempfile.TemporaryDirectory() as folder:
         for _ in range(args.rounds):
-            wall, frames, schedule = lockstep(args.seconds, folder)
+            wall, frames, schedule = lockstep(args.scenario, args.seconds, folder)
             stack.append(wall)
-            plain.append(bare(args.seconds, schedule))
+            plain.append(bare(args.scenario, args.seconds, schedule))
+        stages, staged_wall = staged(args.scenario, args.seconds, folder)
     ratios = [s / p for s, p in zip(stack, plain)]
+    total = sum(stages.values())
+    share = {name: round(value / total, 3) for name, value in sorted(stages.items(), key=lambda kv: -kv[1])}
+    per_frame = {name: round(1e6 * value / frames, 2) for name, value in share.items() for value in [stages[name]]}
     figures = {
+        "scenario": args.scenario,
         "simulated_s": args.seconds,
         "lockstep_sim_s_per_wall_s": round(args.seconds / statistics.median(stack), 2),
         "bare_plant_sim_s_per_wall_s": round(args.seconds / statistics.median(plain), 2),
@@ -64,12 +148,18 @@ def main() -> None:
         "ratio_max": round(max(ratios), 3),
         "frames": frames,
         "rounds": args.rounds,
+        "stages_share": share,
+        "stages_us_per_frame_timed_run": per_frame,
+        "stack_to_physics_timed_run": round(total / stages["physics"], 3),
     }
     print(f"lockstep stack: {figures['lockstep_sim_s_per_wall_s']:.1f} simulated s per wall s "
           f"({frames} frames in {args.seconds:.0f} s)")
     print(f"bare plant:     {figures['bare_plant_sim_s_per_wall_s']:.1f} simulated s per wall s")
     print(f"the stack costs {figures['cost_ratio_lockstep_to_bare']:.2f}× the bare physics "
           f"(rounds {figures['ratio_min']:.2f}–{figures['ratio_max']:.2f}; aim: at most 1.3×)")
+    print(f"where the time goes (one timed run, {staged_wall:.2f} s wall):")
+    for name, part in share.items():
+        print(f"  {name:<28} {100 * part:5.1f} %  {per_frame[name]:7.2f} µs per frame")
     print(json.dumps(figures))
 
 
