@@ -5,8 +5,10 @@ STATUS and a HEARTBEAT) in this process. The baseline is bare cantools: ``Messag
 signal dict (counter, CRC and MAC signals included, all zero) and ``Message.decode`` of the
 bytes. The link layer is ``Transmitter.encode`` (typed message -> ``can.Message`` with counter,
 CRC-8 and, keyed, the truncated HMAC) and ``Receiver.receive`` (every check of the one decode
-path, typed message out, link statistics updated). Rounds alternate between the variants and
-the median is reported, since the machines here are noisy.
+path, typed message out, link statistics updated); ``link_frames`` is the same with
+``Transmitter.frame`` (the light ``Frame`` record a node's outbox holds in lockstep) instead of
+a ``can.Message``. Rounds alternate between the variants and the median is reported, since
+the machines here are noisy.
 
     python benchmarks/link_speed.py [--frames N] [--rounds K]
 
@@ -52,7 +54,7 @@ def cantools_round(frames: int) -> float:
     return frames / (time.perf_counter() - start)
 
 
-def link_round(frames: int, key: secoc.SecretKey | None) -> float:
+def link_round(frames: int, key: secoc.SecretKey | None, light: bool = False) -> float:
     now = [0.0]
     clock = lambda: now[0]  # noqa: E731 - the receiver's injected clock
     sender = Transmitter(1, key=key, sends=("WHEEL_CMD", "JOYSTICK"))
@@ -60,7 +62,7 @@ def link_round(frames: int, key: secoc.SecretKey | None) -> float:
     for sync in sender.sync_frames():
         receiver.receive(sync)
     count = len(MESSAGES)
-    encode, receive = sender.encode, receiver.receive
+    encode, receive = (sender.frame if light else sender.encode), receiver.receive
     start = time.perf_counter()
     for i in range(frames):
         now[0] += 0.001
@@ -78,14 +80,16 @@ def main() -> None:
     key = secoc.SecretKey(b"benchmark key, not a secret!....")
 
     cantools_round(2000), link_round(2000, None), link_round(2000, key)  # warm up
-    rates = {"cantools": [], "link": [], "link_keyed": []}
+    rates = {"cantools": [], "link": [], "link_keyed": [], "link_frames": []}
     for _ in range(args.rounds):
         rates["cantools"].append(cantools_round(args.frames))
         rates["link"].append(link_round(args.frames, None))
         rates["link_keyed"].append(link_round(args.frames, key))
+        rates["link_frames"].append(link_round(args.frames, None, light=True))
     # cost ratio = time per frame through the layer / time per frame through bare cantools
     ratios = [c / l for c, l in zip(rates["cantools"], rates["link"])]
     keyed_ratios = [c / l for c, l in zip(rates["cantools"], rates["link_keyed"])]
+    light_ratios = [c / l for c, l in zip(rates["cantools"], rates["link_frames"])]
     median = {name: statistics.median(values) for name, values in rates.items()}
     figures = {
         "cantools_frames_per_s": round(median["cantools"]),
@@ -93,6 +97,8 @@ def main() -> None:
         "link_keyed_frames_per_s": round(median["link_keyed"]),
         "cost_ratio_link_to_cantools": round(statistics.median(ratios), 3),
         "cost_ratio_keyed_to_cantools": round(statistics.median(keyed_ratios), 3),
+        "link_frames_per_s_light_records": round(median["link_frames"]),
+        "cost_ratio_light_records_to_cantools": round(statistics.median(light_ratios), 3),
         "cost_ratio_min": round(min(ratios), 3),
         "cost_ratio_max": round(max(ratios), 3),
         "frames_per_round": args.frames,
@@ -103,6 +109,8 @@ def main() -> None:
           f"(costs {figures['cost_ratio_link_to_cantools']}x cantools)")
     print(f"link layer, keyed (HMAC):     {figures['link_keyed_frames_per_s']:>8} frames/s  "
           f"(costs {figures['cost_ratio_keyed_to_cantools']}x cantools)")
+    print(f"link layer, Frame records:    {figures['link_frames_per_s_light_records']:>8} frames/s  "
+          f"(costs {figures['cost_ratio_light_records_to_cantools']}x cantools)")
     print(json.dumps(figures))
 
 
