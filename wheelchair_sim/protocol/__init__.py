@@ -5,6 +5,10 @@
 - ``e2e``: CRC-8 SAE J1850 and the rolling counter (AUTOSAR E2E profile 1 style)
 - ``secoc``: truncated HMAC-SHA256, freshness values and each link's freshness window, key
   loading (AUTOSAR SecOC style)
+- ``codec``: each message's encoder and decoder, generated once from the DBC's signal
+  definitions (cantools the reference, checked bit for bit)
+- ``frame``: ``Frame``, the light frame record of the in-process bus (``can.Message`` only at
+  a real bus and the log writer)
 - ``link``: ``Transmitter`` (typed message -> frame) and ``Receiver`` (the one decode path)
 - ``link_monitor``: per-link statistics and ok/stale/lost on an injected clock
 - ``heartbeat``: HEARTBEAT sending and the node table (alive/stale/offline, restarts)
