@@ -11,40 +11,48 @@ the sequencer needs (:class:`Decision`):
    Its collision look-ahead follows the front of the chair's footprint (the front disc's
    centre), whose clearance is the grid's less the disc radius and the margin (off the map:
    nothing known, so nothing in the way).
-2. **The way-points.** On AVOID_LEFT, AVOID_RIGHT or PASS_DOOR the layer lays a detour: a plan
+2. **The way-points.** On AVOID_LEFT or AVOID_RIGHT the layer lays a detour: a plan
    (:mod:`~wheelchair_sim.navigation.planner`, A* with a clearance cost on the inflated grid,
    checked with the footprint along the B-spline) from the chair to a **sub-goal on the
    human's line beyond the obstacle**, ``rejoin_after`` m past where the line is free again,
    then ``rejoin_run`` m straight on along the line (so the detour ends on the line's
-   heading; it ends at the run's end, with the chair settled on the line).
-   The side is the maneuver's: the plan passes through a point beside the blocked
-   stretch of the line, on that side, clear of the inflation by ``via_slack``. The detour is
-   kept until the chair passes the sub-goal, then the layer follows the human (or the route)
-   again: once the chair has left the line, the recognizer's view from the chair's new heading
-   is the detour's doing, not the human's, so only APPROACH_OBSTACLE (the human slowing on
-   purpose) drops a detour early. It is replanned when the grid changes (its ``version``); a
-   failed plan is retried; both at most once per ``replan_period`` s. FREE_DRIVE, APPROACH_OBSTACLE and
-   STOP lay no detour: the reference is the human's own path (or the route), so in free
-   driving the team goes where the human alone would (``U = B_h U_h``, whatever ``R_a``).
+   heading, at the run's end, with the chair settled on the line). Blocked stretches closer
+   together than that are passed in one detour. The side is the maneuver's: the plan passes
+   through a point beside the first blocked stretch of the line, on that side, clear of the
+   inflation by ``via_slack``. On PASS_DOOR through a marked doorway the way is a passage, not
+   a search: square to the door ``door_approach`` m before it, through its centre,
+   ``door_exit`` m on, checked with the footprint against ``door_margin`` (a doorway too
+   narrow for that is noted, not forced). The detour is kept to its end, then the layer
+   follows the human (or the route) again: once the chair has left the line, the
+   recognizer's view from the chair's new heading is the detour's doing, not the human's, so
+   only APPROACH_OBSTACLE (the human slowing on purpose) drops a detour early. It is
+   replanned when the grid changes (its ``version``); a failed plan is retried; both at most
+   once per ``replan_period`` s. FREE_DRIVE, APPROACH_OBSTACLE and STOP lay no detour: the
+   reference is the human's own path (or the route), so in free driving the team goes where
+   the human alone would (``U = B_h U_h``, whatever ``R_a``).
 3. **``R_a``**: the shared mode's level comes from the confidence through the configured
    monotone curve (:class:`~wheelchair_sim.navigation.sequencer.ConfidenceCurve`, documented in
    ``docs/shared_control.md``): while a detour is driven, the highest confidence the
    recognizer gave its maneuver since it was laid (its later view from the detour's heading
    is the detour's doing; the way back to the line is not handed to the human half way), else
-   the recognizer's; for AVOID_LEFT and AVOID_RIGHT the belief in
-   both (the human means to get round; which side is the layer's choice). The presets ``autonomous`` and ``manual``,
-   and an explicit ``r_a``, are fixed levels. Confidences are rounded to ``confidence_step``
-   so the sequencer's gains are computed for a few levels only.
+   the recognizer's; for AVOID_LEFT and AVOID_RIGHT the belief in both (the human means to get
+   round; which side is the layer's choice). The presets ``autonomous`` and ``manual``, and an
+   explicit ``r_a``, are fixed levels. Confidences are rounded to ``confidence_step`` so the
+   sequencer's gains are computed for a few levels only.
 
 **The guard** (every mode but manual): the sequencer's plan ``X(1) … X(M)`` is cut where the
-footprint's discs come within ``guard_margin`` of an obstacle the grid holds (off the map
-counts as free here: the guard stops the chair at obstacles, not at the map's edge) while
-getting closer (stages that
-move away from an obstacle are never cut, so the chair can always back off): the cut plan
-stands at its last clear stage and the execution layer brakes to it. This is what stops the
-chair short of a wall across the corridor (STOP), and it keeps ``dock_margin`` only, not
-``guard_margin``, while the human approaches on purpose (APPROACH_OBSTACLE), so docking at a
-table is not refused.
+footprint rectangle (its outline, :func:`~wheelchair_sim.navigation.planner.outline_clearance`)
+comes within ``guard_margin`` of an obstacle the grid holds while getting closer (off the map counts as free here: the guard stops the chair at obstacles, not at the
+map's edge; stages that move away from an obstacle are never cut, so the chair can always
+back off): the cut plan stands at its last clear stage, and the execution layer brakes to it on a
+braking curve.
+This is what stops the chair short of a wall across the corridor (STOP). It keeps only
+``dock_margin`` while the human approaches on purpose (APPROACH_OBSTACLE), so docking at a
+table is not refused (also when the creeping chair is then judged STOP: the approach holds
+until another maneuver), and ``door_margin`` while passing a doorway. A marked dock on the
+human's line defers a detour until the time to collision is below ``dock_commit_time``: at
+cruising speed toward a table, avoiding and docking look alike until the human slows (the
+failure Qiang et al. report is a chair that swerves from the table its user docks at).
 
 **Problems** (:attr:`DeliberativeLayer.problem`, a one-line message): until the chair first
 drives, every pose is checked (a footprint inside an obstacle), and at the first pose, if the
@@ -65,9 +73,9 @@ import pydantic
 
 from ..config import ConfigError, StrictConfig
 from ..plant.chair import DriveGeometry
-from ..plant.world import World
+from ..plant.world import Obstacle, World
 from .occupancy import DEFAULT_RESOLUTION, OccupancyGrid, inflation_for
-from .planner import DEFAULT_MARGIN, PlanOutcome, WaypointPlanner, footprint_clearance
+from .planner import DEFAULT_MARGIN, PlanOutcome, WaypointPlanner, footprint_clearance, outline_clearance
 from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_path
 from .sequencer import ConfidenceCurve
 from .waypoints import WaypointPath
@@ -82,14 +90,26 @@ class DeliberativeConfig(StrictConfig):
 
     obstacles: str = pydantic.Field("map", pattern="^(map|none)$",
                                     description="map: the world's obstacles; none: knows of none")
+    stale: tuple[Obstacle, ...] = pydantic.Field(
+        (), description="obstacles on the chair's map that the world no longer has (a stale map)")
     resolution: pydantic.PositiveFloat = pydantic.Field(DEFAULT_RESOLUTION, description="m per grid cell")
     discs: pydantic.conint(ge=1, le=15) = pydantic.Field(3, description="discs covering the footprint")
+    padding: pydantic.PositiveFloat = pydantic.Field(
+        6.0, description="m of floor the map covers round the obstacles, the start and the goal")
     margin: pydantic.confloat(ge=0.0) = pydantic.Field(
         DEFAULT_MARGIN, description="m a detour keeps between the footprint and any obstacle")
     guard_margin: pydantic.confloat(ge=0.0) = pydantic.Field(
-        0.15, description="m within which the plan is cut (the chair stops short)")
+        0.2, description="m within which the plan is cut (the chair stops short)")
     dock_margin: pydantic.confloat(ge=0.0) = pydantic.Field(
         0.05, description="m the guard keeps while the human approaches an obstacle on purpose")
+    dock_commit_time: pydantic.PositiveFloat = pydantic.Field(
+        1.0, description="s to collision before a detour is laid when a marked dock lies on the "
+                         "human's line (the human may be about to slow down to it)")
+    door_margin: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.03, description="m kept from the jambs while passing a doorway (path and guard)")
+    door_approach: pydantic.PositiveFloat = pydantic.Field(
+        1.2, description="m before a doorway where the chair is square to it")
+    door_exit: pydantic.PositiveFloat = pydantic.Field(1.5, description="m beyond it the passage ends")
     rejoin_after: pydantic.PositiveFloat = pydantic.Field(
         2.5, description="m past the blocked stretch of the human's line where a detour rejoins it")
     rejoin_run: pydantic.PositiveFloat = pydantic.Field(
@@ -97,7 +117,7 @@ class DeliberativeConfig(StrictConfig):
     via_slack: pydantic.PositiveFloat = pydantic.Field(
         0.1, description="m beyond the inflation the point that fixes a detour's side keeps")
     line_length: pydantic.PositiveFloat = pydantic.Field(
-        12.0, description="m of the human's line searched for the way back")
+        20.0, description="m of the human's line searched for the way back")
     replan_period: pydantic.PositiveFloat = pydantic.Field(1.0, description="s between plans at the most")
     confidence_step: pydantic.confloat(gt=0.0, le=0.5) = pydantic.Field(
         0.05, description="confidences are rounded to this for R_a")
@@ -108,9 +128,10 @@ class DeliberativeConfig(StrictConfig):
 
     @pydantic.model_validator(mode="after")
     def _margins(self) -> "DeliberativeConfig":
-        if self.dock_margin > self.guard_margin:
-            raise ValueError(f"dock_margin ({self.dock_margin:g} m) must not exceed guard_margin "
-                             f"({self.guard_margin:g} m)")
+        for name in ("dock_margin", "door_margin"):
+            if getattr(self, name) > self.guard_margin:
+                raise ValueError(f"{name} ({getattr(self, name):g} m) must not exceed guard_margin "
+                                 f"({self.guard_margin:g} m)")
         return self
 
 
@@ -176,7 +197,10 @@ class DeliberativeLayer:
             world = World()
         if c.obstacles == "none":
             world = world.model_copy(update={"obstacles": ()})
-        self.grid = OccupancyGrid.from_world(world, c.resolution, self.inflation, covering=covering)
+        if c.stale:
+            world = world.model_copy(update={"obstacles": (*world.obstacles, *c.stale)})
+        self.grid = OccupancyGrid.from_world(world, c.resolution, self.inflation, covering=covering,
+                                             padding=c.padding)
         self.planner = WaypointPlanner(self.grid, chair, c.margin, c.discs)
         self.recognizer = ManeuverRecognizer(c.recognition, targets=world.targets)
         centres, radius = chair.footprint_discs(c.discs)
@@ -190,6 +214,7 @@ class DeliberativeLayer:
         self.plan_failures: list[tuple[float, str]] = []  # (time s, message)
         self.maneuver_changes = 0
         self._last_plan = -math.inf
+        self._approaching = False  # APPROACH_OBSTACLE seen, and no other maneuver since but STOP
         self._heard = False
         self._demand = (0.0, 0.0)
         self.decision = Decision(None, 0.0, route, self._level(0.0), self._guard(None))
@@ -246,7 +271,13 @@ class DeliberativeLayer:
             # the human's intent is to get round; the side is the layer's choice
             confidence = recognition.belief[Maneuver.AVOID_LEFT] + recognition.belief[Maneuver.AVOID_RIGHT]
         if self.active:
-            self._steer(t, pose, maneuver, confidence)
+            features = recognition.features
+            self._steer(t, pose, maneuver, confidence, features.doorway if features else None,
+                        features.time_to_collision if features else math.inf)
+        if maneuver is Maneuver.APPROACH_OBSTACLE:
+            self._approaching = True
+        elif maneuver is not Maneuver.STOP:
+            self._approaching = False
         detour = self.detour
         if detour is None:
             shown, path = maneuver, self.route
@@ -254,10 +285,12 @@ class DeliberativeLayer:
             path, confidence = detour.path, detour.confidence
             shown = detour.maneuver if maneuver is Maneuver.FREE_DRIVE else maneuver
         self.decision = Decision(shown, confidence, path, self._level(confidence),
-                                 self._guard(maneuver), self.problem)
+                                 self._guard(Maneuver.APPROACH_OBSTACLE if self._approaching else shown),
+                                 self.problem)
         return self.decision
 
-    def _steer(self, t: float, pose: np.ndarray, maneuver: Maneuver | None, confidence: float) -> None:
+    def _steer(self, t: float, pose: np.ndarray, maneuver: Maneuver | None, confidence: float,
+               doorway: str | None = None, time_to_collision: float = math.inf) -> None:
         """Keep, end, drop or (re)plan the detour for ``maneuver``."""
         detour = self.detour
         if detour is not None:
@@ -276,8 +309,41 @@ class DeliberativeLayer:
                     self._plan_detour(t, pose, detour.maneuver, detour.confidence)
                 return
         if maneuver in _DETOURS and t - self._last_plan >= self.config.replan_period:
+            if maneuver is not Maneuver.PASS_DOOR and self._dock_ahead(pose) and (
+                    time_to_collision > self.config.dock_commit_time):
+                return  # a dock on the way: wait for the human to show whether they slow to it
             self._last_plan = t
-            self._plan_detour(t, pose, maneuver, confidence)
+            if maneuver is Maneuver.PASS_DOOR and doorway is not None:
+                self._plan_doorway(t, pose, doorway, confidence)
+            else:
+                self._plan_detour(t, pose, maneuver, confidence)
+
+    def _plan_doorway(self, t: float, pose: np.ndarray, name: str, confidence: float) -> None:
+        """Through the marked doorway ``name``: square to it ``door_approach`` m before its
+        centre, through the centre, ``door_exit`` m beyond (crossed the way the chair faces it),
+        checked with the footprint along the spline against ``door_margin``."""
+        c = self.config
+        door = next(d for d in self.recognizer.doorways if d.name == name)
+        centre = np.array([door.x, door.y])
+        across = np.array([math.cos(door.theta), math.sin(door.theta)])
+        if float((centre - pose[:2]) @ across) < 0:
+            across = -across
+        ahead = float((centre - pose[:2]) @ across)  # m to go to the door line
+        waypoints = [pose[:2]]
+        if ahead > c.door_approach + 0.3:
+            waypoints.append(centre - c.door_approach * across)
+        waypoints += [centre, centre + c.door_exit * across]
+        path = WaypointPath(waypoints, start_heading=pose[2])
+        s = np.linspace(0.0, path.path.length, max(2, int(math.ceil(path.path.length / (self.grid.resolution / 2)))))
+        gaps = footprint_clearance(self.grid, self.chair, path.path.configurations(s), c.discs, outside=math.inf)
+        self.plans += 1
+        if float(np.min(gaps)) < c.door_margin:
+            self._failed(t, f"doorway {name} ({door.width:.2f} m): the chair's footprint comes within "
+                            f"{float(np.min(gaps)):.2f} m of its jambs, less than door_margin {c.door_margin:.2f} m")
+            return
+        self.detour = Detour(Maneuver.PASS_DOOR, path, Line(path.path.configurations(s), s),
+                             self.grid.version, confidence, path.path.length - 0.1, None)
+        self.detours.append((round(t, 3), Maneuver.PASS_DOOR, path))
 
     def _end_detour(self) -> None:
         detour = self.detour
@@ -289,13 +355,14 @@ class DeliberativeLayer:
         """A detour from ``pose`` to the human's line beyond the obstacle, on ``maneuver``'s side."""
         c = self.config
         line = self.detour.line if self.detour is not None else self._line(pose, anchor=True)
-        clear = self.grid.clearance(line.poses[:, 0], line.poses[:, 1]) >= self.inflation + 1e-9
+        clear = self.grid.clearance(line.poses[:, 0], line.poses[:, 1], math.inf) >= self.inflation + 1e-9
         start = int(np.argmin(np.sum((line.poses[:, :2] - pose[:2]) ** 2, axis=1)))
         blocked = np.flatnonzero(~clear[start:]) + start
         if blocked.size == 0:
             return  # the line is clear for the reference point: the guard watches the front
         first = int(blocked[0])
         after = np.flatnonzero(clear[first:]) + first
+        first_end = int(after[0]) if after.size else len(clear) - 1  # the first blocked stretch's end
         step = line.s[1] - line.s[0]
         need = int(math.ceil((c.rejoin_after + c.rejoin_run) / step))
         exit_ = next((int(k) for k in after if clear[k:k + need + 1].all() and k + need < len(clear)), None)
@@ -307,16 +374,13 @@ class DeliberativeLayer:
         via = []
         side = _SIDE[maneuver]
         if side:
-            middle = line.at(0.5 * (line.s[first] + s_exit))
+            middle = line.at(0.5 * (line.s[first] + line.s[first_end]))
             normal = np.array([-math.sin(middle[2]), math.cos(middle[2])])
-            for offset in np.arange(0.1, 4.0, 0.05):
-                point = middle[:2] + side * offset * normal
-                if self.grid.clearance(*point) >= self.inflation + c.via_slack:
-                    via = [point]
-                    break
-            else:
+            point = self._beside(middle, side * normal)
+            if point is None:
                 self._failed(t, f"no room to pass on the {'left' if side > 0 else 'right'}")
                 return
+            via = [point]
         planned = self.planner.plan(pose[:2], rejoin[:2], via=via, tail=[tail[:2]], start_heading=pose[2])
         self.plans += 1
         if not planned.found or planned.path is None:
@@ -331,6 +395,36 @@ class DeliberativeLayer:
         self.detour = Detour(maneuver, path, line, self.grid.version, confidence, rejoin_progress,
                              route_progress)
         self.detours.append((round(t, 3), maneuver, path))
+
+    def _dock_ahead(self, pose: np.ndarray) -> bool:
+        """Whether a marked dock lies on the human's line ahead (within the recognizer's
+        ``dock_radius`` of it, inside its look-ahead)."""
+        docks = self.recognizer.docks
+        if not docks:
+            return False
+        r = self.config.recognition
+        v, omega = self._demand
+        v = max(v, r.still_speed)
+        path = ctrv_path(pose, v, omega, max(v * r.horizon, r.min_lookahead), r.path_step)
+        return any(float(np.min(np.hypot(path[:, 0] - d.x, path[:, 1] - d.y))) <= r.dock_radius
+                   for d in docks)
+
+    def _beside(self, middle: np.ndarray, outward: np.ndarray) -> np.ndarray | None:
+        """The point that fixes a detour's side: walking ``outward`` (unit, m) from the line at
+        ``middle``, the first free point with ``via_slack`` to spare, or else the roomiest of
+        the first free stretch (never beyond it: behind a wall is not beside the obstacle)."""
+        offsets = np.arange(0.05, 4.0, self.grid.resolution / 2)
+        points = middle[:2] + offsets[:, None] * outward[None, :]
+        room = self.grid.clearance(points[:, 0], points[:, 1])
+        free = np.flatnonzero(room >= self.inflation)
+        if free.size == 0:
+            return None
+        start = int(free[0])
+        end = start
+        while end + 1 < len(room) and room[end + 1] >= self.inflation:
+            end += 1
+        stretch = np.minimum(room[start:end + 1], self.inflation + self.config.via_slack)
+        return points[start + int(np.argmax(stretch))]
 
     def _failed(self, t: float, message: str) -> None:
         self.plan_failures.append((round(t, 3), message))
@@ -368,19 +462,21 @@ class DeliberativeLayer:
             return None
         if maneuver is Maneuver.APPROACH_OBSTACLE:
             return self.config.dock_margin
+        if maneuver is Maneuver.PASS_DOOR:
+            return self.config.door_margin
         return self.config.guard_margin
 
-    def guard(self, X: np.ndarray, margin: float | None) -> tuple[np.ndarray, bool]:
+    def guard(self, X: np.ndarray, margin: float | None) -> tuple[np.ndarray, tuple[float, float] | None]:
         """The plan ``X`` (M+1, 3) cut where the footprint comes within ``margin`` m of an
-        obstacle while getting closer; and whether it was cut."""
+        obstacle while getting closer; and where it must halt (None: not cut)."""
         if margin is None:
-            return X, False
-        gaps = np.minimum(footprint_clearance(self.grid, self.chair, X, self.config.discs, outside=math.inf), 1e9)
+            return X, None
+        gaps = np.minimum(outline_clearance(self.grid, self.chair, X, outside=math.inf), 1e9)
         closer = np.diff(gaps) < 0
         failing = np.flatnonzero((gaps[1:] < margin) & closer)
         if failing.size == 0:
-            return X, False
+            return X, None
         k = int(failing[0]) + 1
         X = X.copy()
         X[k:] = X[k - 1]
-        return X, True
+        return X, (float(X[k - 1, 0]), float(X[k - 1, 1]))

@@ -10,7 +10,9 @@ layer
 2. asks the tracking law (:mod:`.tracking`, Kanayama 1990) for the body-frame demand
    ``(v, ω)`` that brings the measured pose onto that reference;
 3. bounds the demand by the human's (see :meth:`ExecutionLayer.step`): the speed between zero
-   and the human's demanded speed, and both channels zero when the human demands zero;
+   and the human's demanded speed, and both channels zero when the human demands zero; a plan
+   with a ``halt`` (cut short before an obstacle) also caps the forward speed by the braking
+   curve to it, so the chair stands there rather than overshooting into the tracker's lag;
 4. passes the demand through the drive profile's :class:`~wheelchair_sim.drive.profile.MotionLimiter`
    (speed, acceleration, deceleration, jerk) — what leaves this layer never exceeds the
    profile — and turns it into left and right wheel speeds.
@@ -33,11 +35,13 @@ from .tracking import TrackingGains, track
 
 @dataclass(frozen=True)
 class TimedPlan:
-    """Planned configurations ``X`` (M+1, 3) at ``start + k·dt`` seconds."""
+    """Planned configurations ``X`` (M+1, 3) at ``start + k·dt`` seconds; ``halt``: a position
+    ``(x, y)`` (m) the chair must stand at (a plan cut short before an obstacle), or None."""
 
     start: float
     dt: float
     X: np.ndarray
+    halt: tuple[float, float] | None = None
 
     def reference(self, t: float) -> tuple[float, float, float, float, float]:
         """``(x_r, y_r, θ_r, v_r, ω_r)`` at time ``t`` (held at the last stage beyond the plan)."""
@@ -85,7 +89,18 @@ class ExecutionLayer:
                 v, omega = 0.0, 0.0
             else:
                 v = min(max(v, min(0.0, v_h)), max(0.0, v_h))
+        if self.plan.halt is not None and v > 0.0:
+            v = min(v, self._braking_speed(pose, self.plan.halt))
         return self._wheels(*self.limiter.step(v, omega, self.period))
+
+    def _braking_speed(self, pose, halt) -> float:
+        """The fastest forward speed (m/s) from which the chair still stands at ``halt``: the
+        braking curve ``v = √(2 a d)`` over the distance ``d`` to it along the heading, at half
+        the profile's deceleration (the rest leaves room for its jerk limit)."""
+        x, y, theta = pose
+        ahead = (halt[0] - x) * math.cos(theta) + (halt[1] - y) * math.sin(theta)
+        return math.sqrt(max(ahead, 0.0) * self.profile.deceleration)
+
 
     def brake(self, emergency: bool = False) -> tuple[float, float]:
         """Wheel speeds one period further into a stop (the plan is dropped)."""

@@ -60,6 +60,7 @@ from .occupancy import OccupancyGrid
 DEFAULT_MARGIN = 0.2  # m kept between the footprint's discs and any obstacle
 DEFAULT_CLEARANCE_WEIGHT = 2.0  # the clearance penalty's weight w (dimensionless)
 _MAX_INSERTIONS = 50  # way-points the spline check may add before giving up
+_PRUNE_GIVE = 2.0  # cells a shortcut may come closer than the grid path it replaces
 
 # The eight neighbours of a cell: (di, dj, step length in cells).
 _NEIGHBOURS = tuple((di, dj, math.hypot(di, dj)) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj)
@@ -105,6 +106,33 @@ def footprint_clearance(grid: OccupancyGrid, chair: DriveGeometry, poses, discs:
     c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
     gaps = [grid.clearance(poses[:, 0] + a * c, poses[:, 1] + a * s, outside) - radius for a in centres]
     return np.min(gaps, axis=0)
+
+
+def outline_clearance(grid: OccupancyGrid, chair: DriveGeometry, poses, spacing: float | None = None,
+                      outside: float = 0.0) -> np.ndarray:
+    """For each pose ``[x, y, θ]`` (m, m, rad), the least clearance (m) of the chair's footprint
+    rectangle: its outline sampled every ``spacing`` m (default: the grid's resolution). Exact
+    up to the grid's own (never optimistic) error for obstacles outside the rectangle, which a
+    chair that moves in small steps from a free pose cannot get past: the discs of
+    :func:`footprint_clearance` over-reach the rectangle's front and back by up to 0.2 m, too
+    cautious for a guard that lets a person dock."""
+    poses = np.atleast_2d(np.asarray(poses, dtype=float))
+    outline = _outline(chair, spacing or grid.resolution)
+    c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+    x = poses[:, 0:1] + c * outline[None, :, 0] - s * outline[None, :, 1]
+    y = poses[:, 1:2] + s * outline[None, :, 0] + c * outline[None, :, 1]
+    return np.min(grid.clearance(x, y, outside), axis=1)
+
+
+def _outline(chair: DriveGeometry, spacing: float) -> np.ndarray:
+    """Points along the footprint rectangle's edges, body frame (x ahead of the axle, y left), m."""
+    front, rear, half = chair.footprint_front, -chair.footprint_rear, chair.footprint_half_width
+    corners = np.array([[front, half], [rear, half], [rear, -half], [front, -half], [front, half]])
+    points = []
+    for a, b in zip(corners[:-1], corners[1:]):
+        count = max(2, int(math.ceil(math.dist(a, b) / spacing)) + 1)
+        points.append(a + np.linspace(0.0, 1.0, count)[:-1, None] * (b - a))
+    return np.vstack(points)
 
 
 class WaypointPlanner:
@@ -251,7 +279,8 @@ class WaypointPlanner:
         while anchor < last:
             reach = anchor + 1
             while reach < last:
-                needed = float(np.min(along[anchor:reach + 2]))
+                needed = max(float(np.min(along[anchor:reach + 2])) - _PRUNE_GIVE * grid.resolution,
+                             grid.inflation)
                 if grid.segment_clearance(points[anchor], points[reach + 1]) < needed - 1e-9:
                     break
                 reach += 1

@@ -305,7 +305,7 @@ class NavigationNode(Node):
         if self.pose_count == 0:
             dl.check_goal(self.pose)
         dl.check_start(self.pose)
-        if dl.problem != before:
+        if (dl.problem is None) != (before is None):
             self.note(f"no way for the chair: {dl.problem}" if dl.problem else "a way for the chair")
 
     def _no_path(self) -> bool:
@@ -397,9 +397,9 @@ class NavigationNode(Node):
             reference = human_only_window(x0, u_h, c.sequencer_period, c.horizon)
         plan = self._sequencer(decision.level).plan(reference, u_h, on_branch(x0, reference))
         self._driven = True
-        X, cut = self.deliberative.guard(plan.X, decision.guard_margin)
-        self.guard_cuts += cut
-        self.execution.follow(TimedPlan(now, c.sequencer_period, X))
+        X, halt = self.deliberative.guard(plan.X, decision.guard_margin)
+        self.guard_cuts += halt is not None
+        self.execution.follow(TimedPlan(now, c.sequencer_period, X, halt))
 
     def _deliberate(self, now: float):
         """The deliberative layer's decision now; a new maneuver or detour is noted."""

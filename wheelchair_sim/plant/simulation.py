@@ -29,7 +29,7 @@ import pybullet as pb
 import pydantic
 
 from .chair import CASTER_SWIVEL_JOINTS, CASTER_WHEEL_JOINTS, DRIVE_JOINTS
-from ..config import StrictConfig
+from ..config import ConfigError, StrictConfig
 from .motor import MotorConfig, MotorController, SetPointRejected
 from ..resources import urdf_path
 from .sensors import EncoderConfig, Imu, ImuConfig, ImuSample, encoder_ticks
@@ -153,6 +153,11 @@ class Plant:
         self.motors = tuple(MotorController(side, g.wheel_speed_limit, g.wheel_torque_limit, ramp)
                             for side in ("left", "right"))
         self._applied = (math.nan, math.nan)
+        inside = {name: gap for name, gap in self.clearances().items() if gap < 0.0}
+        if inside:
+            name, gap = min(inside.items(), key=lambda item: item[1])
+            raise ConfigError(f"world start ({start.x:g}, {start.y:g}, {start.theta:g}) puts the chair "
+                              f"inside obstacle {name!r} (by {-gap:.2f} m)")
 
     def _add_obstacle(self, obstacle: Box | Cylinder | Wall) -> int:
         c = self._client
