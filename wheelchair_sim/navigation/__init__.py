@@ -3,20 +3,22 @@
 Pure functions and classes on numpy arrays; no bus, no physics engine (the navigation node,
 ``wheelchair_sim.nodes.navigation_node``, puts them on CAN).
 
-- ``deliberative``: the deliberative layer (paper §2.1) as far as it exists: the scenario's
-  way-points as a path, the chair's progress along it, and the window of reference
-  configurations ahead of the chair that the sequencer follows.
+- ``deliberative``: the deliberative layer (paper §2.1): the maneuver on the human's line, the
+  detour round what blocks it (to the line beyond), ``R_a`` from the confidence, the guard
+  that cuts a plan short of an obstacle, and the problems that hold the chair (NO_PATH).
+- ``waypoints``: way-points (a route or a detour) as the path the sequencer follows, the
+  chair's progress along it, and the window of reference configurations ahead of the chair.
 - ``occupancy``: what the DL knows of the obstacles: an occupancy grid of the world's static
   obstacles, open to sensed ones, with a conservative Euclidean distance field and inflation by
   the chair's footprint plus a safety margin.
 - ``planner``: collision-free way-points on that grid (A* with a clearance cost, line-of-sight
   post-smoothing), checked with the chair's footprint along the B-spline the sequencer follows;
-  blocked or unreachable requests are outcomes with a message. Not yet used by the navigation
-  node.
+  blocked or unreachable requests are outcomes with a message; the footprint's clearance by
+  discs and by its outline.
 - ``recognition``: the DL's maneuver recognition: a recursive Bayesian estimate over the
   candidate maneuvers from the human's demand, the human-only path, time to collision, the
   way round and the world's marked targets, with a confidence and hysteresis (derived in
-  ``docs/deliberative.md``). Not yet used by the navigation node.
+  ``docs/deliberative.md``).
 - ``reference``: B-spline sub-trajectory through way-points, sampled as reference
   configurations ``X^r(k) = [x, y, θ]`` every ``ΔT`` (paper §2.2).
 - ``sequencer``: the sequencer layer: the finite-horizon LQ tracking law with the human's

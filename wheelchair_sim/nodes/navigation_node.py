@@ -3,16 +3,19 @@
 Every ``ΔT`` (0.1 s) the **sequencer layer** plans: the human control signal ``U_h`` (the
 latest JOYSTICK through the drive profile, body-frame ``(v, ω)`` turned into world-frame rates
 ``[v cos θ, v sin θ, ω]``), a window of reference configurations from the **deliberative
-layer** (the scenario's way-points, at the human's pace; see
-:mod:`~wheelchair_sim.navigation.deliberative`) and the latest POSE from the estimator go into
-the finite-horizon LQ law (:class:`~wheelchair_sim.navigation.sequencer.Sequencer`, horizon
-``M``, weights ``Q_a = I`` and ``R_a``), whose planned configurations ``X(1) … X(M)`` go to the
-**execution layer** (:mod:`~wheelchair_sim.navigation.execution`), which every 10 ms tracks
-them (Kanayama 1990) within the drive profile and sends WHEEL_CMD. STATUS (every 100 ms) says
-the mode, the maneuver, ``R_a`` and the failsafe state with its cause.
+layer** (:mod:`~wheelchair_sim.navigation.deliberative`: the human's own path in free driving,
+a detour round an obstacle to the human's line beyond it, or the scenario's route, at the
+human's pace) and the latest POSE from the estimator go into the finite-horizon LQ law
+(:class:`~wheelchair_sim.navigation.sequencer.Sequencer`, horizon ``M``, weights ``Q_a = I`` and
+``R_a``), whose planned configurations ``X(1) … X(M)``, cut short by the layer's guard before an
+obstacle, go to the **execution layer** (:mod:`~wheelchair_sim.navigation.execution`), which
+every 10 ms tracks them (Kanayama 1990) within the drive profile and sends WHEEL_CMD. STATUS
+(every 100 ms) says the mode, the recognised maneuver and the confidence in it, ``R_a`` and
+the failsafe state with its cause.
 
-``R_a`` is the mode knob (paper §2.1): ``autonomous`` 0.01 I, ``shared`` I, ``manual`` 1e6 I,
-or any value. The chair's pose is the estimator's: POSE + POSE_HEADING from ``pose_node_id``.
+``R_a`` (paper §2.1): in ``shared`` mode the deliberative layer's confidence sets it
+(``docs/shared_control.md``); ``autonomous`` 0.01 I, ``manual`` 1e6 I, or any fixed value.
+The chair's pose is the estimator's: POSE + POSE_HEADING from ``pose_node_id``.
 
 **The human bounds the team** (every mode, the plan whatever it is): the speed the execution
 layer commands lies between zero and the human's demanded speed (the latest stick through the
@@ -48,6 +51,8 @@ POSE and WHEEL_ODOM links, BLOCKED, the required peers):
   stick must come back to neutral, after which the human may drive again (backing away from
   the obstacle; pushing into it again trips it again);
 - a required peer (by default the plant and the estimator) offline → brake to a stop;
+- ``NO_PATH``: the deliberative layer finds no way for the chair (its pose inside an obstacle
+  of the map, the ``goal`` inside one or unreachable) → the chair stands (not in manual mode);
 - ESTOP from any node → stop at the emergency deceleration;
 - after any failsafe the chair moves again only when the cause is gone, the chair stands,
   and the joystick has come back to neutral (as real chairs require).
