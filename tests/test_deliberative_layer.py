@@ -194,7 +194,7 @@ def tremor_run(recognition):
             "model": {"type": "timetable", "script": [
                 {"t": 0, "forward": 0}, {"t": 1, "forward": 479}, {"t": 27, "forward": 300, "turn": 400},
                 {"t": 35, "forward": 400}, {"t": 58, "forward": 0}]},
-            "layers": [{"type": "tremor", "amplitude": 50, "frequency": 5.0}]}}]}
+            "layers": [{"type": "tremor", "amplitude": 50, "frequency": 6.0}]}}]}
     return run_scenario(scenario_from_data(data))
 
 

@@ -1,6 +1,8 @@
 """The deliberative layer (paper §2.1): what the human is doing, the way round, and how sure.
 
-Once per sequencer period the layer reads the human's demand (``hear``: body-frame ``v``, ``ω``
+Once per sequencer period (the recognition every ``recognition_period``: the recursive estimate
+is tempered by the time between updates, so its rate changes its cost, not its answer) the
+layer reads the human's demand (``hear``: body-frame ``v``, ``ω``
 through the drive profile, every execution step) and the chair's pose, and decides three things
 the sequencer needs (:class:`Decision`):
 
@@ -70,6 +72,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pydantic
+from scipy import ndimage
 
 from ..config import ConfigError, StrictConfig
 from ..plant.chair import DriveGeometry
@@ -83,6 +86,7 @@ from .waypoints import WaypointPath
 Point = tuple[float, float]
 _DETOURS = (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT, Maneuver.PASS_DOOR)
 _SIDE = {Maneuver.AVOID_LEFT: 1.0, Maneuver.AVOID_RIGHT: -1.0, Maneuver.PASS_DOOR: 0.0}
+_OUTLINE_SPACING = 0.1  # m between the guard's points on the footprint's outline (a post is wider)
 
 
 class DeliberativeConfig(StrictConfig):
@@ -119,6 +123,8 @@ class DeliberativeConfig(StrictConfig):
     line_length: pydantic.PositiveFloat = pydantic.Field(
         20.0, description="m of the human's line searched for the way back")
     replan_period: pydantic.PositiveFloat = pydantic.Field(1.0, description="s between plans at the most")
+    recognition_period: pydantic.PositiveFloat = pydantic.Field(
+        0.2, description="s between recognitions (its estimate does not depend on the rate)")
     confidence_step: pydantic.confloat(gt=0.0, le=0.5) = pydantic.Field(
         0.05, description="confidences are rounded to this for R_a")
     recognition: RecognitionConfig = pydantic.Field(
@@ -214,6 +220,8 @@ class DeliberativeLayer:
         self.plan_failures: list[tuple[float, str]] = []  # (time s, message)
         self.maneuver_changes = 0
         self._last_plan = -math.inf
+        self._recognition = None  # the latest, and when (s)
+        self._recognised_at = -math.inf
         self._approaching = False  # APPROACH_OBSTACLE seen, and no other maneuver since but STOP
         self._heard = False
         self._demand = (0.0, 0.0)
@@ -243,13 +251,39 @@ class DeliberativeLayer:
         return self.problem
 
     def check_goal(self, pose) -> str | None:
-        """Whether a way leads from ``pose`` to the goal (one plan; at the first pose)."""
+        """Whether a way leads from ``pose`` to the goal (at the first pose): the goal is free
+        and in the same connected stretch of free cells as the chair (eight neighbours, as the
+        planner's A* moves; ``scipy.ndimage.label``, one pass, where an A* over the whole way
+        costs a hundred times more)."""
         self._goal_problem = None
         if self.goal is not None:
-            planned = self.planner.plan(np.asarray(pose, dtype=float)[:2], self.goal)
-            if planned.outcome in (PlanOutcome.GOAL_BLOCKED, PlanOutcome.UNREACHABLE):
-                self._goal_problem = f"goal ({self.goal[0]:.2f}, {self.goal[1]:.2f}): {planned.message}"
+            self._goal_problem = self._reachable(np.asarray(pose, dtype=float)[:2], np.asarray(self.goal, dtype=float))
         return self.problem
+
+    def _reachable(self, start: np.ndarray, goal: np.ndarray) -> str | None:
+        where = f"goal ({goal[0]:.2f}, {goal[1]:.2f})"
+        grid = self.grid
+        blocked = self.planner._blocked(goal)
+        if blocked:
+            return f"{where} {blocked}"
+        free = ~grid.inflated
+        labels, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
+        i, j = grid.to_cell(*start)
+        gi, gj = grid.to_cell(*goal)
+        if not grid.contains(*start):
+            return None  # the chair off its own map: nothing to say of the way
+        ours = labels[i, j]
+        if ours == 0:
+            # the chair stands within the inflation (by a wall): its way starts from the free
+            # cells beside it
+            near = labels[max(i - 3, 0):i + 4, max(j - 3, 0):j + 4]
+            ours = int(near.max())
+            if ours == 0:
+                return None
+        if labels[gi, gj] != ours:
+            return (f"{where}: no path from ({start[0]:.2f}, {start[1]:.2f}) keeps "
+                    f"{grid.inflation:.2f} m from the obstacles")
+        return None
 
     # --- the decision -------------------------------------------------------------------
 
@@ -261,11 +295,14 @@ class DeliberativeLayer:
         if not self._heard:
             return self.decision
         front = pose + np.array([self._front * math.cos(pose[2]), self._front * math.sin(pose[2]), 0.0])
-        before = self.recognizer.current
-        recognition = self.recognizer.recognise(t, front, self._recognition_clearance)
+        recognition = self._recognition
+        if recognition is None or t - self._recognised_at >= self.config.recognition_period - 1e-9:
+            before = self.recognizer.current
+            recognition = self.recognizer.recognise(t, front, self._recognition_clearance)
+            self._recognition, self._recognised_at = recognition, t
+            if recognition.maneuver is not before and before is not None:
+                self.maneuver_changes += 1
         maneuver = recognition.maneuver
-        if maneuver is not before and before is not None:
-            self.maneuver_changes += 1
         confidence = recognition.confidence
         if maneuver in (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT):
             # the human's intent is to get round; the side is the layer's choice
@@ -471,7 +508,7 @@ class DeliberativeLayer:
         obstacle while getting closer; and where it must halt (None: not cut)."""
         if margin is None:
             return X, None
-        gaps = np.minimum(outline_clearance(self.grid, self.chair, X, outside=math.inf), 1e9)
+        gaps = np.minimum(outline_clearance(self.grid, self.chair, X, _OUTLINE_SPACING, outside=math.inf), 1e9)
         closer = np.diff(gaps) < 0
         failing = np.flatnonzero((gaps[1:] < margin) & closer)
         if failing.size == 0:

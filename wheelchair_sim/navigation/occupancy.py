@@ -102,6 +102,7 @@ class OccupancyGrid:
         self._map = np.zeros(self.shape, dtype=bool)
         self._sensed = np.zeros(self.shape, dtype=bool)
         self._clearance: np.ndarray | None = None
+        self._nothing_occupied = True
         #: Incremented by every change to the occupied cells.
         self.version = 0
         #: Cell centres along x and along y, m.
@@ -223,6 +224,7 @@ class OccupancyGrid:
                 field = np.full(self.shape, np.inf)
             field.flags.writeable = False
             self._clearance = field
+            self._nothing_occupied = not occupied.any()
         return self._clearance
 
     @property
@@ -237,7 +239,7 @@ class OccupancyGrid:
         field = self.clearance_field
         fi = (x - self.origin[0]) / self.resolution - 0.5
         fj = (y - self.origin[1]) / self.resolution - 0.5
-        if np.isinf(field).all():
+        if self._nothing_occupied:
             values = np.full(np.broadcast(fi, fj).shape, np.inf)
         else:
             values = ndimage.map_coordinates(field, [np.atleast_1d(fi).ravel(), np.atleast_1d(fj).ravel()],

@@ -179,7 +179,8 @@ class ManeuverRecognizer:
     # --- the human's signal -------------------------------------------------------------
     def hear(self, t: float, v: float, omega: float) -> None:
         """One stick demand at time ``t`` (s): forward speed ``v`` (m/s), turn rate ``ω`` (rad/s)."""
-        _finite("demand", (t, v, omega))
+        if not all(isinstance(x, (int, float)) and math.isfinite(x) for x in (t, v, omega)):
+            _finite("demand", (t, v, omega))  # says what is wrong (numpy scalars pass here)
         if self._demand and t < self._demand[-1][0]:
             raise ConfigError(f"demand time {t!r} is before the last one heard ({self._demand[-1][0]!r})")
         self._demand.append((float(t), float(v), float(omega)))
@@ -300,11 +301,10 @@ class ManeuverRecognizer:
         u = np.clip(s[reach] / max(s_c, self.config.path_step), 0.0, 1.0)
         ramp = u * u * (3.0 - 2.0 * u)  # smoothstep: no offset at the chair, all of it at s_c
         normal = np.column_stack([-np.sin(path[reach, 2]), np.cos(path[reach, 2])])
-        for offset in self.config.lane_offsets:
-            lane = path[reach, :2] + (side * offset * ramp)[:, None] * normal
-            if np.all(_clearance(clearance, lane[:, 0], lane[:, 1]) > 0.0):
-                return float(offset)
-        return math.inf
+        offsets = np.asarray(self.config.lane_offsets, dtype=float)
+        lanes = path[None, reach, :2] + (side * offsets[:, None] * ramp[None, :])[:, :, None] * normal[None]
+        free = np.all(_clearance(clearance, lanes[..., 0], lanes[..., 1]) > 0.0, axis=1)  # all lanes at once
+        return float(offsets[np.argmax(free)]) if free.any() else math.inf
 
     def _nearest_dock(self, path, s, stop_distance) -> tuple[str | None, float]:
         if not self.docks:
