@@ -81,6 +81,17 @@ def test_an_obstacle_moved_off_the_line_is_avoided_on_the_side_with_more_room(of
     assert maneuver is (Maneuver.AVOID_LEFT if offset < 0 else Maneuver.AVOID_RIGHT)
 
 
+def test_a_human_who_steers_takes_the_chair_back_from_a_detour_and_the_guard_stays():
+    # the layer goes right; from 14 s the human steers left hard for 2 s
+    script = [{"t": 0.0, "forward": 0}, {"t": 1.0, "forward": 479},
+              {"t": 14.0, "forward": 479, "turn": 400}, {"t": 16.0, "forward": 479}, {"t": 27.0, "forward": 0}]
+    result = drive([box("obstacle", 12, 0)], script=script)
+    dl = result.node("navigation").deliberative
+    assert dl.overrides == 1 and dl.detour is None
+    assert any("the human steers" in e.text for e in result.node("navigation").stats.events)
+    assert measure(result).contact.collisions == 0
+
+
 def test_two_staggered_obstacles_are_passed_in_one_detour():
     result = drive([box("first", 10, 0.3), box("second", 14.5, -0.3)])
     report = measure(result)

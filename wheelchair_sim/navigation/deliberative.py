@@ -27,7 +27,9 @@ the sequencer needs (:class:`Decision`):
    narrow for that is noted, not forced). The detour is kept to its end, then the layer
    follows the human (or the route) again: once the chair has left the line, the
    recognizer's view from the chair's new heading is the detour's doing, not the human's, so
-   only APPROACH_OBSTACLE (the human slowing on purpose) drops a detour early. It is
+   only the human drops a detour early: by slowing toward the obstacle on purpose
+   (APPROACH_OBSTACLE), or by steering at ``override_turn`` or more for ``override_time`` (their
+   line is then a new one; a new detour, if the recognizer calls for one, starts from it). It is
    replanned when the grid changes (its ``version``); a failed plan is retried; both at most
    once per ``replan_period`` s. FREE_DRIVE, APPROACH_OBSTACLE and STOP lay no detour: the
    reference is the human's own path (or the route), so in free driving the team goes where
@@ -123,6 +125,9 @@ class DeliberativeConfig(StrictConfig):
     line_length: pydantic.PositiveFloat = pydantic.Field(
         20.0, description="m of the human's line searched for the way back")
     replan_period: pydantic.PositiveFloat = pydantic.Field(1.0, description="s between plans at the most")
+    override_turn: pydantic.PositiveFloat = pydantic.Field(
+        0.5, description="rad/s the human steers at to take the chair back from a detour")
+    override_time: pydantic.PositiveFloat = pydantic.Field(0.5, description="s of such steering it takes")
     recognition_period: pydantic.PositiveFloat = pydantic.Field(
         0.2, description="s between recognitions (its estimate does not depend on the rate)")
     confidence_step: pydantic.confloat(gt=0.0, le=0.5) = pydantic.Field(
@@ -220,6 +225,8 @@ class DeliberativeLayer:
         self.plan_failures: list[tuple[float, str]] = []  # (time s, message)
         self.maneuver_changes = 0
         self._last_plan = -math.inf
+        self._steering_since: float | None = None  # the human steers hard since (s)
+        self.overrides = 0  # detours the human took the chair back from
         self._recognition = None  # the latest, and when (s)
         self._recognised_at = -math.inf
         self._approaching = False  # APPROACH_OBSTACLE seen, and no other maneuver since but STOP
@@ -234,6 +241,10 @@ class DeliberativeLayer:
         self.recognizer.hear(t, v, omega)
         self._demand = (float(v), float(omega))
         self._heard = True
+        if abs(omega) < self.config.override_turn:
+            self._steering_since = None
+        elif self._steering_since is None:
+            self._steering_since = float(t)
 
     @property
     def problem(self) -> str | None:
@@ -337,6 +348,11 @@ class DeliberativeLayer:
                 detour = None
             elif maneuver is Maneuver.APPROACH_OBSTACLE:
                 self.detour = None  # the human slows toward it on purpose: no detour forced
+                return
+            elif self._steering_since is not None and t - self._steering_since >= self.config.override_time:
+                self.detour = None  # the human steers: theirs is the line now (the guard stays)
+                self.overrides += 1
+                self._last_plan = t  # a new detour, if any, from the human's new line
                 return
             else:
                 if maneuver is detour.maneuver:  # more sure, never less: see the module

@@ -409,7 +409,7 @@ class NavigationNode(Node):
     def _deliberate(self, now: float):
         """The deliberative layer's decision now; a new maneuver or detour is noted."""
         dl = self.deliberative
-        plans, failures = dl.plans, len(dl.plan_failures)
+        plans, failures, overrides = dl.plans, len(dl.plan_failures), dl.overrides
         decision = dl.update(now, self.pose)
         if decision.maneuver is not self._reported_maneuver and decision.maneuver is not None:
             self._reported_maneuver = decision.maneuver
@@ -418,6 +418,8 @@ class NavigationNode(Node):
             waypoints = dl.detour.path.path.waypoints
             self.note(f"detour for {dl.detour.maneuver.name}: {len(waypoints)} way-points to "
                       f"({waypoints[-2][0]:.2f}, {waypoints[-2][1]:.2f})")
+        if dl.overrides > overrides:
+            self.note("the human steers: the detour is dropped")
         for _, message in dl.plan_failures[failures:]:
             self.note(f"no detour: {message}")
         return decision
@@ -478,4 +480,5 @@ class NavigationNode(Node):
         return {**super().summary(), "deliberative": {
             "problem": dl.problem, "detours_planned": dl.plans,
             "plan_failures": [f"{t:.3f} {message}" for t, message in dl.plan_failures],
-            "maneuver_changes": dl.maneuver_changes, "guard_cuts": self.guard_cuts}}
+            "maneuver_changes": dl.maneuver_changes, "overrides": dl.overrides,
+            "guard_cuts": self.guard_cuts}}
