@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import pydantic
 
 from ..config import StrictConfig
+from .range_sensors import LIDAR_LINK, SONAR_LINK, Mount, SensorMounts
 from .sensors import EncoderConfig
 
 Positive = pydantic.PositiveFloat
@@ -63,6 +64,9 @@ class ChairSpec(StrictConfig):
     tyre_friction: Positive = 1.0
     caster_swivel_damping: pydantic.NonNegativeFloat = 0.02
 
+    sensors: SensorMounts = pydantic.Field(
+        SensorMounts(), description="where the sonar ring and the lidar sit (one URDF link each)")
+
     @pydantic.model_validator(mode="after")
     def _fits_together(self) -> "ChairSpec":
         inner = self.track / 2 - self.drive_wheel_width / 2
@@ -77,7 +81,65 @@ class ChairSpec(StrictConfig):
             raise ValueError("the casters reach beyond frame_front")
         if self.caster_wheel_radius >= self.drive_wheel_radius:
             raise ValueError("caster_wheel_radius must be smaller than drive_wheel_radius")
+        bodies = self.body_boxes()
+        for field, mount in self.sensor_mounts().items():
+            for name, (low, high) in bodies.items():
+                if all(lo < v < hi for v, lo, hi in zip((mount.x, mount.y, mount.z), low, high)):
+                    raise ValueError(f"{field} at ({mount.x:g}, {mount.y:g}, {mount.z:g}) m is inside "
+                                     f"the chair's {name}: a range sensor must sit on its outside")
         return self
+
+    def body_boxes(self) -> dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]]:
+        """The boxes (low, high corners in ``base_link``, m) of the chair's solid parts that a
+        sensor may not sit inside: the frame, the seat, the occupant and the drive wheels."""
+        r = self.drive_wheel_radius
+        frame_low = (-self.frame_rear, -self.frame_width / 2, self.ground_clearance - r)
+        frame_high = (self.frame_front, self.frame_width / 2, self.ground_clearance + self.frame_height - r)
+        seat = (self.seat_depth / 2, self.seat_width / 2, 0.04)
+        seat_z = self.seat_height - 0.04 - r
+        body = (0.20, 0.21, self.occupant_com_height - self.seat_height)
+        occupant_z = self.occupant_com_height - r
+        boxes = {
+            "frame": (frame_low, frame_high),
+            "seat": ((self.seat_x - seat[0], -seat[1], seat_z - seat[2]),
+                     (self.seat_x + seat[0], seat[1], seat_z + seat[2])),
+            "occupant": ((self.occupant_x - body[0], -body[1], occupant_z - body[2]),
+                         (self.occupant_x + body[0], body[1], occupant_z + body[2])),
+        }
+        for side, sign in (("left", 1), ("right", -1)):
+            inner, outer = self.track / 2 - self.drive_wheel_width / 2, self.track / 2 + self.drive_wheel_width / 2
+            y = (inner, outer) if sign > 0 else (-outer, -inner)
+            boxes[f"{side} wheel"] = ((-r, y[0], -r), (r, y[1], r))
+        return boxes
+
+    def sensor_mounts(self) -> dict[str, Mount]:
+        """Every range-sensor mount by its field (``sensors.sonars.3``, ``sensors.lidar``), the
+        defaults resolved (see :class:`~wheelchair_sim.plant.range_sensors.SensorMounts`)."""
+        if not self.sensors.enabled:
+            return {}
+        mounts = {f"sensors.sonars.{k}": mount for k, mount in enumerate(self.sonar_mounts())}
+        lidar = self.sensors.lidar or Mount(
+            x=self.frame_front - 0.06, y=0.0,
+            z=self.ground_clearance + self.frame_height + 0.03 - self.drive_wheel_radius, yaw=0.0)
+        mounts["sensors.lidar"] = lidar
+        return mounts
+
+    def sonar_mounts(self) -> tuple[Mount, ...]:
+        """The sonar mounts, the default ring worked out when none are given."""
+        if self.sensors.sonars is not None:
+            return self.sensors.sonars
+        centre = (self.frame_front - self.frame_rear) / 2
+        a, b = (self.frame_front + self.frame_rear) / 2 + 0.01, self.frame_width / 2 + 0.01
+        z = self.ground_clearance + self.frame_height / 2 - self.drive_wheel_radius
+        mounts = []
+        for k in range(self.sensors.ring_count):
+            bearing = 2 * math.pi * k / self.sensors.ring_count
+            c, s = math.cos(bearing), math.sin(bearing)
+            reach = min(a / abs(c) if abs(c) > 1e-12 else math.inf, b / abs(s) if abs(s) > 1e-12 else math.inf)
+            yaw = math.atan2(s, c)
+            mounts.append(Mount(x=round(centre + reach * c, 6), y=round(reach * s, 6), z=round(z, 6),
+                                yaw=round(yaw, 6)))
+        return tuple(mounts)
 
     @property
     def total_mass(self) -> float:
@@ -230,11 +292,12 @@ class _Builder:
     def joint(self, name: str, kind: str, parent: str, child: str,
               xyz: tuple[float, float, float], axis: tuple[float, float, float] | None = None,
               effort: float | None = None, velocity: float | None = None,
-              damping: float | None = None, friction: float = 0.0) -> None:
+              damping: float | None = None, friction: float = 0.0,
+              rpy: tuple[float, float, float] = (0, 0, 0)) -> None:
         joint = ET.SubElement(self.robot, "joint", name=name, type=kind)
         ET.SubElement(joint, "parent", link=parent)
         ET.SubElement(joint, "child", link=child)
-        ET.SubElement(joint, "origin", xyz=_vec(*xyz), rpy="0 0 0")
+        ET.SubElement(joint, "origin", xyz=_vec(*xyz), rpy=_vec(*rpy))
         if axis is not None:
             ET.SubElement(joint, "axis", xyz=_vec(*axis))
         if effort is not None:
@@ -318,6 +381,14 @@ def urdf_text(spec: ChairSpec | None = None) -> str:
         b.joint(CASTER_WHEEL_JOINTS[index], "continuous", fork, wheel,
                 (-s.caster_trail, 0, caster_r - axle_height - swivel_height), axis=(0, 1, 0),
                 damping=0.0)
+
+    # The range sensors' mounts: a frame each, fixed to base_link at its pose. A mount has no
+    # mass and no collision shape of its own (a transducer's few grams are in the frame's), so
+    # the chair with its sensors moves exactly as it does without them.
+    for field, mount in s.sensor_mounts().items():
+        name = LIDAR_LINK if field == "sensors.lidar" else SONAR_LINK.format(index=field.rsplit(".", 1)[1])
+        b.link(name, 0.0, (0.0, 0.0, 0.0))
+        b.joint(f"{name}_joint", "fixed", BASE_LINK, name, (mount.x, mount.y, mount.z), rpy=(0, 0, mount.yaw))
 
     ET.indent(b.robot, space="  ")
     header = ("<?xml version=\"1.0\"?>\n"

@@ -265,4 +265,160 @@
     <axis xyz="0 1 0" />
     <dynamics damping="0" friction="0" />
   </joint>
+  <link name="sonar_0">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_0_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_0" />
+    <origin xyz="0.81 0 -0.04" rpy="0 0 0" />
+  </joint>
+  <link name="sonar_1">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_1_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_1" />
+    <origin xyz="0.673372 0.23 -0.04" rpy="0 0 0.523599" />
+  </joint>
+  <link name="sonar_2">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_2_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_2" />
+    <origin xyz="0.407791 0.23 -0.04" rpy="0 0 1.0472" />
+  </joint>
+  <link name="sonar_3">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_3_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_3" />
+    <origin xyz="0.275 0.23 -0.04" rpy="0 0 1.5708" />
+  </joint>
+  <link name="sonar_4">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_4_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_4" />
+    <origin xyz="0.142209 0.23 -0.04" rpy="0 0 2.0944" />
+  </joint>
+  <link name="sonar_5">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_5_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_5" />
+    <origin xyz="-0.123372 0.23 -0.04" rpy="0 0 2.61799" />
+  </joint>
+  <link name="sonar_6">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_6_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_6" />
+    <origin xyz="-0.26 0 -0.04" rpy="0 0 3.14159" />
+  </joint>
+  <link name="sonar_7">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_7_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_7" />
+    <origin xyz="-0.123372 -0.23 -0.04" rpy="0 0 -2.61799" />
+  </joint>
+  <link name="sonar_8">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_8_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_8" />
+    <origin xyz="0.142209 -0.23 -0.04" rpy="0 0 -2.0944" />
+  </joint>
+  <link name="sonar_9">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_9_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_9" />
+    <origin xyz="0.275 -0.23 -0.04" rpy="0 0 -1.5708" />
+  </joint>
+  <link name="sonar_10">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_10_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_10" />
+    <origin xyz="0.407791 -0.23 -0.04" rpy="0 0 -1.0472" />
+  </joint>
+  <link name="sonar_11">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="sonar_11_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="sonar_11" />
+    <origin xyz="0.673372 -0.23 -0.04" rpy="0 0 -0.523599" />
+  </joint>
+  <link name="lidar">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0" />
+      <mass value="0" />
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />
+    </inertial>
+  </link>
+  <joint name="lidar_joint" type="fixed">
+    <parent link="base_link" />
+    <child link="lidar" />
+    <origin xyz="0.74 0 0.05" rpy="0 0 0" />
+  </joint>
 </robot>
