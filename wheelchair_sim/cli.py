@@ -8,7 +8,7 @@
     wheelchair-sim driver joystick [--device PATH|NAME] [--config FILE] [--bus PROFILE] [--list]
     wheelchair-sim render [WORLD] [--output FILE] [--view oblique|top]
     wheelchair-sim urdf [--spec FILE] [--output FILE]
-    wheelchair-sim budget [--nodes N] [--authenticated] [--json]
+    wheelchair-sim budget [--nodes N] [--authenticated] [--range-sensors] [--json]
     wheelchair-sim loss-budget [--hours H] [--seed N]
 
 A bad file or value is reported on stderr as ``wheelchair-sim: error: ...`` naming the file and
@@ -205,10 +205,14 @@ def _budget(args: argparse.Namespace) -> int:
 
     from .protocol import budget
 
+    sensors = None
+    if args.range_sensors:
+        from .plant.range_sensors import RangeSensorsConfig
+        sensors = RangeSensorsConfig()
     if args.json:
-        print(json.dumps(budget.summary(args.nodes, args.authenticated)))
+        print(json.dumps(budget.summary(args.nodes, args.authenticated, sensors)))
     else:
-        print(budget.report(args.nodes, args.authenticated))
+        print(budget.report(args.nodes, args.authenticated, sensors))
     return 0
 
 
@@ -361,6 +365,8 @@ def parser() -> argparse.ArgumentParser:
     budget.add_argument("--nodes", type=_count(1, "nodes"), default=DEFAULT_NODES,
                         help=f"nodes sending HEARTBEAT (default {DEFAULT_NODES})")
     budget.add_argument("--authenticated", action="store_true", help="count SECOC_SYNC frames too")
+    budget.add_argument("--range-sensors", action="store_true",
+                        help="with the default sonar ring on the bus (and the lidar off it)")
     budget.add_argument("--json", action="store_true", help="print one JSON line")
     budget.set_defaults(run=_budget)
 

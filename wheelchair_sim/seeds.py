@@ -17,6 +17,7 @@ import numpy as np
 #: the streams a run draws from, by the name that keys them
 SENSORS = "sensors"            # the plant's IMU noise, bias and bias walk
 LOCALISATION = "localisation"  # the plant's simulated pose fixes
+RANGE = "range"                # the plant's sonar and lidar noise and dropouts
 HUMAN = "human"                # a human model's own randomness (tremor, lapses, noise)
 
 

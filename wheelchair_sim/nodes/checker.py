@@ -458,6 +458,8 @@ class BusFuzzer:
             return m.Heartbeat(sender.node_type, m.NodeState.OPERATIONAL, m.Health.OK, round(self.now, 2))
         if name == "ESTOP":
             return m.EmergencyStop(m.StopReason.TEST)
+        if name == "RANGE":  # one sonar group: an echo, nothing in range, an echo
+            return m.Range.of(int(self.now * 40) % 4, (1.5, math.inf, 2.0))
         raise ValueError(f"no genuine {name}")
 
     def genuine(self, now: float, dt: float) -> list[can.Message]:

@@ -14,6 +14,11 @@ It stands where a real chair's power module and sensors stand. It owns a
   stays stopped until commands come again;
 - sends WHEEL_ODOM (encoder counts modulo 2**24, as the DBC carries them) and IMU at their
   DBC rates (the IMU model's noise per sample is that of the DBC's rate: one statement of it);
+- with range sensors fitted (``plant.range_sensors``), fires the sonar ring one group at a time
+  (``groups × rate_hz`` a second) and sends each group's readings as a RANGE frame; sweeps
+  the lidar at its rate and hands each scan to :attr:`PlantNode.lidar_link`, the lidar's own
+  link (a lidar is an Ethernet or USB device, not a CAN one, and its scans would take 65 % of
+  a 500 kbit/s bus: ``docs/range_sensors.md``);
 - optionally simulates a localisation source (``localization``): noisy fixes of the true pose
   at a few hertz, sent as POSE + POSE_HEADING from the plant's node id;
 - records ground truth for metrics, which never goes on the bus.
@@ -29,7 +34,8 @@ from ..estimation.fix_source import PoseFixSource, PoseFixSourceConfig
 from ..plant.motor import SetPointRejected
 from ..plant.simulation import GroundTruth, Plant, PlantConfig
 from ..protocol import LinkState, dbc
-from ..protocol.messages import (Imu, NodeType, Pose, PoseHeading, WheelCommand, WheelMode,
+from ..plant.range_sensors import RangeScan
+from ..protocol.messages import (Imu, NodeType, Pose, PoseHeading, Range, WheelCommand, WheelMode,
                                  WheelOdometry)
 from .. import seeds
 from .base import Node, RunContext
@@ -43,6 +49,29 @@ class PlantNodeConfig(StrictConfig):
     commander: pydantic.conint(ge=1, le=127) | None = pydantic.Field(
         None, description="node id whose WHEEL_CMD the motors obey; unset in a scenario: its "
                           "one navigation or manual_drive node; None outside a scenario: none")
+
+
+class LidarLink:
+    """The lidar's own link, in-process: the latest scan, and callbacks handed every scan.
+
+    A scan is a :class:`~wheelchair_sim.plant.range_sensors.RangeScan` (time on the plant's
+    clock, ranges in m right to left, ``inf`` no echo) of the beams
+    ``PlantNode.plant.lidar_beams()`` describes in ``base_link``."""
+
+    def __init__(self) -> None:
+        self.latest: RangeScan | None = None
+        self.scans = 0
+        self._subscribers: list = []
+
+    def subscribe(self, callback) -> None:
+        """Call ``callback(scan)`` with every scan from now on."""
+        self._subscribers.append(callback)
+
+    def publish(self, scan: RangeScan) -> None:
+        self.latest = scan
+        self.scans += 1
+        for callback in self._subscribers:
+            callback(scan)
 
 
 @dataclass(frozen=True)
@@ -68,7 +97,8 @@ class PlantNode(Node):
         imu_period = catalog.by_name["IMU"].cycle_time  # the bus contract sets the IMU's rate
         self.plant = Plant(context.world, self.config.plant,
                            rng=seeds.generator(context.seed, node_id, seeds.SENSORS),
-                           imu_rate_hz=1.0 / imu_period)
+                           imu_rate_hz=1.0 / imu_period,
+                           range_rng=seeds.generator(context.seed, node_id, seeds.RANGE))
         self.truth: list[TruthSample] = []
         self.commander = self.config.commander
         self._commanding = False  # the commander's WHEEL_CMD is in force
@@ -80,6 +110,14 @@ class PlantNode(Node):
         self.every(imu_period, self._send_imu, "imu")
         self.every(1.0 / self.config.truth_rate_hz, self._record_truth, "truth")
         self.every(0.01, self._watch_commands, "command watchdog")
+        self.lidar_link = LidarLink()
+        sensors = self.config.plant.range_sensors
+        if sensors is not None and sensors.sonar is not None:
+            self._next_group = 0
+            self.every(1.0 / (sensors.sonar.rate_hz * len(self.plant.sonar_groups)), self._send_sonar_group,
+                       "sonar ring")
+        if sensors is not None and sensors.lidar is not None:
+            self.every(1.0 / sensors.lidar.rate_hz, self._sweep_lidar, "lidar")
         self.fix_source = None
         if self.config.localization is not None:
             fixes = self.config.localization
@@ -127,6 +165,14 @@ class PlantNode(Node):
     def _send_imu(self) -> None:
         sample = self.plant.imu_sample()
         self.send(Imu(sample.yaw_rate, sample.accel_forward, sample.accel_lateral))
+
+    def _send_sonar_group(self) -> None:
+        group = self._next_group
+        self._next_group = (group + 1) % len(self.plant.sonar_groups)
+        self.send(Range.of(group, self.plant.sonar_scan(group).ranges))
+
+    def _sweep_lidar(self) -> None:
+        self.lidar_link.publish(self.plant.lidar_scan())
 
     def _send_fix(self) -> None:
         fix = self.fix_source.poll(self.plant.truth)

@@ -25,12 +25,8 @@ is a dropout (``dropout``: the probability that a beam returns nothing, a soft o
 surface). Each beam draws one normal and one uniform number per scan whatever it hits, so the
 random stream does not depend on the world (seeded: :mod:`wheelchair_sim.seeds`, ``RANGE``).
 
-**Casting** uses pybullet's ``rayTestBatch``, one call per scan (a sonar group or a lidar
-sweep), with its pitfalls guarded: at most :data:`MAX_RAYS_PER_CALL` rays (16,384 returns one
-result short in this pybullet), positions passed as lists (numpy arrays are not read as
-sequences of vectors by every pybullet build), and the number of results asserted. The chair's
-own links never echo: the plant puts them in a collision group of their own
-(:data:`CHAIR_RAY_GROUP`) that the rays' mask leaves out.
+**Casting** is :mod:`wheelchair_sim.plant.rays` (pybullet's ``rayTestBatch``); this module
+holds what needs no physics engine (configuration, beams, noise), which the sensed map uses too.
 """
 from __future__ import annotations
 
@@ -38,17 +34,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as pb
 import pydantic
 
 from ..config import StrictConfig
 
 #: rayTestBatch's limit in this pybullet: 16,384 rays in one call return one result short
 MAX_RAYS_PER_CALL = 16_383
-#: the collision filter group of the chair's links (static bodies are Bullet's group 2,
-#: dynamic ones group 1); rays are cast with every group but this one in their mask
-CHAIR_RAY_GROUP = 4
-RAY_MASK = 0xFFFF & ~CHAIR_RAY_GROUP
 
 SONAR_LINK = "sonar_{index}"
 LIDAR_LINK = "lidar"
@@ -193,67 +184,6 @@ def lidar_beams(mount: tuple[float, float, float, float], config: LidarConfig) -
     x, y, _, yaw = mount
     return [Beam(x, y, yaw + float(b), 0.0, config.min_range, config.max_range)
             for b in config.bearings()]
-
-
-class RayCaster:
-    """Casts the rays of a set of beams from a body's pose in one ``rayTestBatch`` call.
-
-    ``origins`` (n × 3) and ``directions`` (n × 3, unit) are in the body's frame; ``beam_of``
-    (n) says which beam each ray samples; ``count`` beams, the nearest ray's hit is a beam's.
-    """
-
-    def __init__(self, origins: np.ndarray, directions: np.ndarray, beam_of: np.ndarray,
-                 count: int, max_range: float, client: int) -> None:
-        if len(origins) > MAX_RAYS_PER_CALL:
-            raise ValueError(f"{len(origins)} rays in one scan, more than one ray cast takes "
-                             f"({MAX_RAYS_PER_CALL})")
-        self.origins = np.asarray(origins, dtype=float)
-        self.ends = self.origins + max_range * np.asarray(directions, dtype=float)
-        self.beam_of = np.asarray(beam_of, dtype=int)
-        self.count = count
-        self.max_range = max_range
-        self.client = client
-
-    def cast(self, position, orientation) -> np.ndarray:
-        """True range of each beam (m, ``inf``: nothing within max range) with the body at
-        ``position`` (m) and ``orientation`` (quaternion) in the world."""
-        rotation = np.reshape(pb.getMatrixFromQuaternion(orientation), (3, 3))
-        p = np.asarray(position, dtype=float)
-        froms = (self.origins @ rotation.T + p).tolist()  # lists: see the module's docstring
-        tos = (self.ends @ rotation.T + p).tolist()
-        results = pb.rayTestBatch(froms, tos, collisionFilterMask=RAY_MASK,
-                                  physicsClientId=self.client)
-        if len(results) != len(froms):
-            raise RuntimeError(f"rayTestBatch returned {len(results)} results for {len(froms)} rays")
-        ray_ranges = np.array([hit[2] * self.max_range if hit[0] >= 0 else math.inf
-                               for hit in results])
-        ranges = np.full(self.count, math.inf)
-        np.minimum.at(ranges, self.beam_of, ray_ranges)
-        return ranges
-
-
-def sonar_caster(mounts: list[tuple[float, float, float, float]], indices: tuple[int, ...],
-                 config: SonarRingConfig, client: int) -> RayCaster:
-    """The caster of the sonars ``indices`` (one firing group) of ``mounts`` (x, y, z, yaw)."""
-    half = math.radians(config.beam_width_deg) / 2
-    fan = np.linspace(-half, half, config.rays_per_beam) if config.rays_per_beam > 1 else np.zeros(1)
-    origins, directions, beam_of = [], [], []
-    for slot, index in enumerate(indices):
-        x, y, z, yaw = mounts[index]
-        for offset in fan:
-            origins.append((x, y, z))
-            directions.append((math.cos(yaw + offset), math.sin(yaw + offset), 0.0))
-            beam_of.append(slot)
-    return RayCaster(np.array(origins), np.array(directions), np.array(beam_of), len(indices),
-                     config.max_range, client)
-
-
-def lidar_caster(mount: tuple[float, float, float, float], config: LidarConfig, client: int) -> RayCaster:
-    x, y, z, yaw = mount
-    bearings = yaw + config.bearings()
-    n = len(bearings)
-    directions = np.column_stack([np.cos(bearings), np.sin(bearings), np.zeros(n)])
-    return RayCaster(np.tile([x, y, z], (n, 1)), directions, np.arange(n), n, config.max_range, client)
 
 
 class RangeNoise:

@@ -9,7 +9,12 @@ unless a GUI is asked for).
   set-point, the URDF's speed and torque limits, an acceleration ramp), applied through
   pybullet's velocity motor with the torque limit as its maximum force. The casters' joints
   have their default motors switched off, so they swivel and roll freely.
-- **Sensors**: wheel encoders and an IMU (:mod:`wheelchair_sim.plant.sensors`), seeded.
+- **Sensors**: wheel encoders and an IMU (:mod:`wheelchair_sim.plant.sensors`), seeded; with
+  ``range_sensors`` set, a sonar ring and a planar lidar cast as rays from the URDF's sensor
+  links (:mod:`wheelchair_sim.plant.range_sensors`): :meth:`Plant.sonar_scan` fires one group
+  of the ring, :meth:`Plant.lidar_scan` sweeps the lidar; the caller keeps their rates.
+- **Moving obstacles**: the world's ``movers`` (people crossing), static bodies put where their
+  path says at every physics step (:meth:`~wheelchair_sim.plant.world.Mover.position`).
 - **Ground truth**: the pose and body-frame velocity of ``base_link``, for metrics only.
 - **Obstacles**: the contacts between the chair and each obstacle, and the clearance (closest
   distance) to each, from pybullet's contact and closest-point queries.
@@ -32,9 +37,13 @@ from .chair import CASTER_SWIVEL_JOINTS, CASTER_WHEEL_JOINTS, DRIVE_JOINTS
 from ..config import StrictConfig
 from .motor import MotorConfig, MotorController, SetPointRejected
 from ..resources import urdf_path
+from ..config import ConfigError
+from .range_sensors import (LIDAR_LINK, SONAR_LINK, Beam, RangeNoise, RangeScan, RangeSensorsConfig,
+                            lidar_beams, sonar_beams, sonar_groups)
+from .rays import CHAIR_RAY_GROUP, lidar_caster, sonar_caster
 from .sensors import EncoderConfig, Imu, ImuConfig, ImuSample, encoder_ticks
 from .urdf import joint_indices, link_names, load_chair, read_drive_geometry
-from .world import Box, Cylinder, Wall, World
+from .world import Box, Cylinder, Mover, Wall, World
 
 GRAVITY = 9.81
 
@@ -53,6 +62,14 @@ class PlantConfig(StrictConfig):
     motor: MotorConfig = MotorConfig()
     encoder: EncoderConfig = EncoderConfig()
     imu: ImuConfig = ImuConfig()
+    range_sensors: RangeSensorsConfig | None = pydantic.Field(
+        None, description="the sonar ring and lidar simulated ({} : the default set); None: none")
+
+    @pydantic.model_validator(mode="after")
+    def _sensor_rates(self) -> "PlantConfig":
+        if self.range_sensors is not None:
+            self.range_sensors.check_rates(self.physics_rate_hz)
+        return self
 
 
 @dataclass(frozen=True)
@@ -94,9 +111,10 @@ class Plant:
     """The wheelchair in a world. Build it, command wheel speeds, :meth:`step`, read sensors."""
 
     def __init__(self, world: World | None = None, config: PlantConfig | None = None,
-                 rng: np.random.Generator | None = None, imu_rate_hz: float | None = None) -> None:
-        """``rng`` draws the sensor noise; None: a generator seeded with ``config.seed`` (a
-        node passes its run's stream, see :mod:`wheelchair_sim.seeds`). ``imu_rate_hz`` is how
+                 rng: np.random.Generator | None = None, imu_rate_hz: float | None = None,
+                 range_rng: np.random.Generator | None = None) -> None:
+        """``rng`` draws the IMU's noise, ``range_rng`` the range sensors'; None: generators
+        seeded with ``config.seed`` (a node passes its run's streams, see :mod:`wheelchair_sim.seeds`). ``imu_rate_hz`` is how
         often :meth:`imu_sample` is called, which sets the noise of one sample (Hz); None: the
         rate the bus carries the IMU frame at, the DBC's cycle time, as the plant node samples it."""
         self.world = world or World()
@@ -105,6 +123,8 @@ class Plant:
         self.urdf = Path(self.config.urdf) if self.config.urdf else urdf_path()
         self.geometry = read_drive_geometry(self.urdf, self.config.encoder.ticks_per_rev)
         rng = rng if rng is not None else np.random.default_rng(self.config.seed)
+        self._range_rng = range_rng if range_rng is not None else \
+            np.random.default_rng([self.config.seed, 1])
         self._client = pb.connect(pb.GUI if self.config.gui else pb.DIRECT)
         if self._client < 0:
             raise PlantError("pybullet could not start a physics client")
@@ -136,6 +156,13 @@ class Plant:
         self.obstacles: dict[int, str] = {}
         for obstacle in self.world.obstacles:
             self.obstacles[self._add_obstacle(obstacle)] = obstacle.name
+        self._movers: list[tuple[int, Mover]] = []
+        for mover in self.world.movers:
+            body = self._add_obstacle(Cylinder(type="cylinder", name=mover.name, x=mover.path[0][0],
+                                               y=mover.path[0][1], radius=mover.radius,
+                                               height=mover.height))
+            self.obstacles[body] = mover.name
+            self._movers.append((body, mover))
 
         start = self.world.start
         position = [start.x, start.y, self.geometry.wheel_radius + 0.002]
@@ -153,6 +180,56 @@ class Plant:
         self.motors = tuple(MotorController(side, g.wheel_speed_limit, g.wheel_torque_limit, ramp)
                             for side in ("left", "right"))
         self._applied = (math.nan, math.nan)
+        self._build_range_sensors()
+
+    def _build_range_sensors(self) -> None:
+        """The ray casters of the configured range sensors, at the URDF's sensor links."""
+        self.sonar_mounts: list[tuple[float, float, float, float]] = []
+        self.lidar_mount: tuple[float, float, float, float] | None = None
+        self._sonar_casters, self._lidar_caster = [], None
+        sensors = self.config.range_sensors
+        if sensors is None:
+            return
+        c = self._client
+        by_name = {name: link for link, name in self._link_names.items()}
+        base = pb.invertTransform(*pb.getBasePositionAndOrientation(self.chair, physicsClientId=c))
+
+        def mount(link: int) -> tuple[float, float, float, float]:
+            state = pb.getLinkState(self.chair, link, computeForwardKinematics=True, physicsClientId=c)
+            position, orientation = pb.multiplyTransforms(*base, state[4], state[5])
+            return (*position, pb.getEulerFromQuaternion(orientation)[2])
+
+        if sensors.sonar is not None:
+            k = 0
+            while SONAR_LINK.format(index=k) in by_name:
+                self.sonar_mounts.append(mount(by_name[SONAR_LINK.format(index=k)]))
+                k += 1
+            if not self.sonar_mounts:
+                raise ConfigError(f"range_sensors.sonar: {self.urdf} has no sonar links ('sonar_0', …; "
+                                  "`wheelchair-sim urdf` makes them from ChairSpec.sensors)")
+            groups = sonar_groups(len(self.sonar_mounts), sensors.sonar.groups)
+            if max(len(group) for group in groups) > 3:
+                raise ConfigError(f"range_sensors.sonar.groups: {len(self.sonar_mounts)} sonars in "
+                                  f"{sensors.sonar.groups} groups puts more than 3 in a group (a "
+                                  "RANGE frame carries 3)")
+            self.sonar_groups = groups
+            self._sonar_casters = [sonar_caster(self.sonar_mounts, group, sensors.sonar, c)
+                                   for group in groups]
+            sonar = sensors.sonar
+            self._sonar_noise = RangeNoise(len(self.sonar_mounts), sonar.min_range, sonar.max_range,
+                                           sonar.range_sigma, sonar.dropout, self._range_rng)
+        if sensors.lidar is not None:
+            if LIDAR_LINK not in by_name:
+                raise ConfigError(f"range_sensors.lidar: {self.urdf} has no 'lidar' link "
+                                  "(`wheelchair-sim urdf` makes it from ChairSpec.sensors)")
+            self.lidar_mount = mount(by_name[LIDAR_LINK])
+            lidar = sensors.lidar
+            self._lidar_caster = lidar_caster(self.lidar_mount, lidar, c)
+            self._lidar_noise = RangeNoise(lidar.beam_count, lidar.min_range, lidar.max_range,
+                                           lidar.range_sigma, lidar.dropout, self._range_rng)
+        # the chair's own links never echo: a collision group of their own, left out of the rays
+        for link in self._link_names:
+            pb.setCollisionFilterGroupMask(self.chair, link, CHAIR_RAY_GROUP, -1, physicsClientId=c)
 
     def _add_obstacle(self, obstacle: Box | Cylinder | Wall) -> int:
         c = self._client
@@ -231,6 +308,8 @@ class Plant:
             self._apply_motors()
             pb.stepSimulation(physicsClientId=c)
             self.steps += 1
+            if self._movers:
+                self._move_movers()
             _, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=c)
             velocity, rate = pb.getBaseVelocity(self.chair, physicsClientId=c)
             r = pb.getMatrixFromQuaternion(orientation)  # row-major world-from-body rotation
@@ -243,6 +322,13 @@ class Plant:
                 r[0] * ax + r[3] * ay + r[6] * az,
                 r[1] * ax + r[4] * ay + r[7] * az,
             )
+
+    def _move_movers(self) -> None:
+        time = self.time
+        for body, mover in self._movers:
+            x, y = mover.position(time)
+            pb.resetBasePositionAndOrientation(body, [x, y, mover.height / 2], [0, 0, 0, 1],
+                                               physicsClientId=self._client)
 
     def _apply_motors(self) -> None:
         targets = tuple(motor.advance(self.dt) for motor in self.motors)
@@ -304,6 +390,36 @@ class Plant:
             omega=r[2] * rate[0] + r[5] * rate[1] + r[8] * rate[2],
             roll=math.atan2(r[7], r[8]), pitch=math.asin(max(-1.0, min(1.0, -r[6]))),
         )
+
+    # -- range sensors -----------------------------------------------------------------------
+
+    def sonar_scan(self, group: int) -> RangeScan:
+        """Fire sonar group ``group`` (0…len(sonar_groups)−1) now: its sonars' readings."""
+        if not self._sonar_casters:
+            raise RuntimeError("the plant has no sonar ring (PlantConfig.range_sensors.sonar)")
+        indices = self.sonar_groups[group]
+        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=self._client)
+        true = self._sonar_casters[group].cast(position, orientation)
+        readings = self._sonar_noise.apply(true, np.asarray(indices))
+        return RangeScan(self.time, indices, tuple(float(r) for r in readings))
+
+    def lidar_scan(self) -> RangeScan:
+        """Sweep the lidar now: every beam's reading, right to left."""
+        if self._lidar_caster is None:
+            raise RuntimeError("the plant has no lidar (PlantConfig.range_sensors.lidar)")
+        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=self._client)
+        readings = self._lidar_noise.apply(self._lidar_caster.cast(position, orientation))
+        return RangeScan(self.time, tuple(range(len(readings))), tuple(float(r) for r in readings))
+
+    def sonar_beams(self) -> list[Beam]:
+        """The sonars as beams in ``base_link``, by sonar number (for a sensed map)."""
+        return sonar_beams(self.sonar_mounts, self.config.range_sensors.sonar) if self.sonar_mounts else []
+
+    def lidar_beams(self) -> list[Beam]:
+        """The lidar's beams in ``base_link``, right to left (for a sensed map)."""
+        if self.lidar_mount is None:
+            return []
+        return lidar_beams(self.lidar_mount, self.config.range_sensors.lidar)
 
     # -- obstacles ---------------------------------------------------------------------------
 

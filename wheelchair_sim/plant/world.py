@@ -1,4 +1,4 @@
-"""The world the chair drives in, as data: a flat floor and static obstacles.
+"""The world the chair drives in, as data: a flat floor, static obstacles and moving ones.
 
 A world file (YAML, under ``configs/worlds/``) reads like a floor plan::
 
@@ -15,6 +15,18 @@ A world file (YAML, under ``configs/worlds/``) reads like a floor plan::
 Positions are in the world frame (x forward from the start, y left, metres), yaw in radians
 counter-clockwise. Every obstacle stands on the floor and has a unique name, which is how
 contacts and clearances are reported.
+
+Moving obstacles (``movers``) are people and things that walk the floor: an upright cylinder
+(a person is about 0.25 m in radius, 1.7 m tall) that starts at the first point of its
+``path`` at ``start_time`` (s) and walks the polyline at ``speed`` (m/s), then stays at its
+end (``repeat: stop``), walks it back (``back_and_forth``) or starts over (``loop``)::
+
+    movers:
+      - {name: pedestrian, path: [[4, -3], [4, 3]], speed: 1.0, start_time: 2.0}
+
+Its position is a pure function of the simulated time (:meth:`Mover.position`), so a run
+repeats exactly. The plant moves it every physics step; it is no part of the chair's map (the
+deliberative layer's grid is built from ``obstacles`` only): only the range sensors see it.
 
 Targets are the places in the map a person drives to on purpose, for the deliberative layer's
 maneuver recognition (``navigation/recognition.py``); the physics never reads them. A ``dock``
@@ -96,6 +108,47 @@ class Wall(StrictConfig):
 Obstacle = Annotated[Union[Box, Cylinder, Wall], pydantic.Field(discriminator="type")]
 
 
+class Mover(StrictConfig):
+    """An upright cylinder walking a polyline at a constant speed (see the module)."""
+
+    name: str
+    path: tuple[Point2, ...] = pydantic.Field(min_length=2)
+    speed: Positive = pydantic.Field(description="m/s along the path")
+    start_time: pydantic.NonNegativeFloat = pydantic.Field(0.0, description="s it waits at the start")
+    repeat: Literal["stop", "back_and_forth", "loop"] = "stop"
+    radius: Positive = 0.25
+    height: Positive = 1.7
+
+    @pydantic.model_validator(mode="after")
+    def _has_length(self) -> "Mover":
+        if self.length <= 0:
+            raise ValueError("path has no length (all its points are one)")
+        return self
+
+    @property
+    def length(self) -> float:
+        return sum(math.dist(a, b) for a, b in zip(self.path[:-1], self.path[1:]))
+
+    def position(self, time: float) -> Point2:
+        """Where it stands at simulated ``time`` (s), m."""
+        walked = max(0.0, time - self.start_time) * self.speed
+        length = self.length
+        if self.repeat == "stop":
+            walked = min(walked, length)
+        elif self.repeat == "loop":
+            walked = math.fmod(walked, length)
+        else:
+            walked = math.fmod(walked, 2 * length)
+            walked = 2 * length - walked if walked > length else walked
+        for a, b in zip(self.path[:-1], self.path[1:]):
+            piece = math.dist(a, b)
+            if walked <= piece or b == self.path[-1]:
+                t = min(walked / piece, 1.0) if piece > 0 else 0.0
+                return (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+            walked -= piece
+        return self.path[-1]
+
+
 class Dock(StrictConfig):
     """A docking spot: the chair's reference point at rest at ``(x, y)`` facing ``theta`` (rad)."""
 
@@ -131,6 +184,7 @@ class World(StrictConfig):
     floor: Floor = Floor()
     start: Pose2D = Pose2D()
     obstacles: tuple[Obstacle, ...] = ()
+    movers: tuple[Mover, ...] = ()
     targets: tuple[Target, ...] = ()
 
     @pydantic.field_validator("obstacles")
@@ -142,6 +196,15 @@ class World(StrictConfig):
                 raise ValueError(f"obstacle name {obstacle.name!r} is used twice")
             seen.add(obstacle.name)
         return obstacles
+
+    @pydantic.model_validator(mode="after")
+    def _unique_mover_names(self) -> "World":
+        seen = {obstacle.name for obstacle in self.obstacles}
+        for mover in self.movers:
+            if mover.name in seen:
+                raise ValueError(f"mover name {mover.name!r} is used twice (obstacles and movers share names)")
+            seen.add(mover.name)
+        return self
 
     @pydantic.field_validator("targets")
     @classmethod

@@ -65,6 +65,15 @@ class FailsafeCause(enum.IntEnum):
     BLOCKED = 7  # wheels commanded, no motion measured (a stalled or blocked chair)
 
 
+class RangeStatus(enum.IntEnum):
+    """A sonar reading's status in a RANGE frame."""
+
+    OK = 0
+    NO_ECHO = 1  # nothing within the sonar's maximum range, or a dropout
+    FAULT = 2
+    ABSENT = 3  # no sonar in this slot of the group
+
+
 class NodeType(enum.IntEnum):
     OTHER = 0
     NAVIGATION = 1
@@ -198,6 +207,51 @@ class Status:
 
 
 @_message
+class Range:
+    """RANGE: one firing group of the sonar ring: sonars ``group + k·G`` in slots k = 0, 1, 2
+    (G: the ring's number of groups), ranges [m] valid where their status is OK."""
+
+    MESSAGE: ClassVar[str] = "RANGE"
+    SLOTS: ClassVar[int] = 3
+    RANGE_MAX: ClassVar[float] = 16.383
+    group: int
+    range_0: float
+    status_0: RangeStatus
+    range_1: float
+    status_1: RangeStatus
+    range_2: float
+    status_2: RangeStatus
+
+    @classmethod
+    def of(cls, group: int, ranges) -> "Range":
+        """The frame of ``group`` with up to three ranges (m; ``inf``: no echo, NaN: a fault)."""
+        slots = []
+        for slot in range(cls.SLOTS):
+            r = ranges[slot] if slot < len(ranges) else None
+            if r is None:
+                slots += [0.0, RangeStatus.ABSENT]
+            elif math.isnan(r):
+                slots += [0.0, RangeStatus.FAULT]
+            elif math.isinf(r):
+                slots += [0.0, RangeStatus.NO_ECHO]
+            else:
+                slots += [min(max(float(r), 0.0), cls.RANGE_MAX), RangeStatus.OK]
+        return cls(group, *slots)
+
+    def readings(self) -> tuple[tuple[int, float], ...]:
+        """(slot, range) of the slots that hold a sonar: range in m, ``inf`` no echo, NaN fault."""
+        out = []
+        for slot in range(self.SLOTS):
+            status = getattr(self, f"status_{slot}")
+            if status is RangeStatus.ABSENT:
+                continue
+            value = getattr(self, f"range_{slot}")
+            out.append((slot, value if status is RangeStatus.OK else
+                        math.inf if status is RangeStatus.NO_ECHO else math.nan))
+        return tuple(out)
+
+
+@_message
 class Heartbeat:
     """HEARTBEAT: node type, state, health and uptime [s] on the node's clock."""
 
@@ -226,6 +280,7 @@ ALL: tuple[type, ...] = (
     Pose,
     PoseHeading,
     Status,
+    Range,
     Heartbeat,
     FreshnessSync,
 )
