@@ -1,0 +1,155 @@
+"""The obstacles the chair senses: range readings into the occupancy grid's sensed layer.
+
+**Method**: occupancy grid mapping in log-odds with the inverse range sensor model of Thrun,
+Burgard and Fox, *Probabilistic Robotics* (MIT Press 2005), §9.2, Table 9.1
+(``occupancy_grid_mapping``) and Table 9.2 (``inverse_range_sensor_model``). Each cell keeps
+``l = log(p / (1 − p))`` of being occupied (prior ``l₀ = 0``: p = 0.5). For one reading ``z``
+(m) of a beam at the chair's pose, the cells the beam covers (its cone, ``|φ − θ_beam| ≤ β/2``
+with β its width; the ray for a lidar beam) at distance ``r`` from the beam's origin get
+
+- ``l += l_occ``  where ``|r − z| ≤ α/2`` and ``z`` is an echo (α: the obstacles' thickness,
+  one cell by default),
+- ``l += l_free`` where ``r < z − α/2`` (``r < max_range`` for no echo: nothing was there),
+- nothing beyond (the beam says nothing behind what it hit),
+
+once per reading whatever the number of samples of the cone in the cell, occupied winning
+over free within one reading. ``l`` is clamped to ``limits``, so what was seen long enough
+can still be unseen in a bounded number of readings: an obstacle that leaves (a person walking
+on) is freed after ``(l_max − free_below) / |l_free|`` readings see through it.
+
+**Into the grid**: a cell whose ``l`` rises above ``occupied_above`` is written with
+:meth:`~wheelchair_sim.navigation.occupancy.OccupancyGrid.mark_occupied`, one that falls
+below ``free_below`` (after being marked) with
+:meth:`~wheelchair_sim.navigation.occupancy.OccupancyGrid.mark_free` (hysteresis between the
+two thresholds, so a cell does not flicker); each write moves the grid's ``version``, which
+is how the planner hears of it. The map layer of the grid is never touched.
+
+Frames: the pose is the chair's ``base_link`` in the world frame (x, y in m, θ in rad; the
+estimator's POSE); beams are in ``base_link``
+(:class:`~wheelchair_sim.plant.range_sensors.Beam`: the plant's ``sonar_beams()`` and
+``lidar_beams()``). Pure numpy: the sample points of every beam are worked out once, in the
+chair's frame, and each reading only moves them to the pose and compares distances.
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from ..config import ConfigError
+from ..plant.range_sensors import Beam
+from ..protocol.messages import Range
+from .occupancy import OccupancyGrid
+
+
+class SensedMap:
+    """Log-odds occupancy over ``grid``'s cells from the readings of ``beams`` (see the module).
+
+    ``hit``, ``miss``: ``l_occ`` (> 0) and ``l_free`` (< 0); ``occupied_above`` and
+    ``free_below``: the thresholds on ``l`` at which a cell is marked and freed in the grid;
+    ``limits``: the clamp on ``l``; ``thickness``: α, m (None: the grid's resolution).
+    """
+
+    def __init__(self, grid: OccupancyGrid, beams: Sequence[Beam], hit: float = 0.85,
+                 miss: float = -0.4, occupied_above: float = 1.0, free_below: float = 0.0,
+                 limits: tuple[float, float] = (-2.0, 3.0), thickness: float | None = None) -> None:
+        if not beams:
+            raise ConfigError("beams: a sensed map needs at least one beam")
+        if not (hit > 0 > miss):
+            raise ConfigError(f"hit must be > 0 and miss < 0 (log-odds), got {hit!r}, {miss!r}")
+        low, high = limits
+        if not (low <= free_below < occupied_above <= high):
+            raise ConfigError("limits, free_below, occupied_above: need limits[0] <= free_below < "
+                              f"occupied_above <= limits[1], got {limits}, {free_below}, {occupied_above}")
+        self.grid = grid
+        self.beams = tuple(beams)
+        self.hit, self.miss = float(hit), float(miss)
+        self.occupied_above, self.free_below = float(occupied_above), float(free_below)
+        self.limits = (float(low), float(high))
+        self.thickness = float(thickness) if thickness is not None else grid.resolution
+        #: log-odds of every cell, shape ``grid.shape``
+        self.log_odds = np.zeros(grid.shape)
+        self._marked = np.zeros(grid.shape, dtype=bool)
+        self._samples = [self._beam_samples(beam) for beam in self.beams]
+        self._all = self._join(range(len(self.beams)))
+
+    def _beam_samples(self, beam: Beam) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Sample points of one beam's cone in ``base_link`` (x, y, m) and their distance from
+        the beam's origin (m): every half cell along and across the beam, out to max range."""
+        step = self.grid.resolution / 2
+        r = np.arange(step / 2, beam.max_range + self.thickness / 2, step)
+        across = max(1, int(math.ceil(beam.width * beam.max_range / step)) + 1) if beam.width > 0 else 1
+        phi = beam.yaw + (np.linspace(-beam.width / 2, beam.width / 2, across) if across > 1 else np.zeros(1))
+        rr, pp = np.meshgrid(r, phi, indexing="ij")
+        return (beam.x + rr * np.cos(pp)).ravel(), (beam.y + rr * np.sin(pp)).ravel(), rr.ravel()
+
+    def _join(self, indices) -> tuple[np.ndarray, ...]:
+        parts = [self._samples[k] for k in indices]
+        which = np.concatenate([np.full(len(p[0]), slot) for slot, p in enumerate(parts)])
+        return (*(np.concatenate([p[axis] for p in parts]) for axis in range(3)), which)
+
+    def integrate(self, ranges, pose, beams: Sequence[int] | None = None) -> int:
+        """Fold one reading per beam into the map; returns how many grid cells changed.
+
+        ``ranges``: m per beam of ``beams`` (indices into the map's beams; None: all, in order);
+        ``inf`` is no echo (free out to max range), NaN a faulty reading (ignored).
+        ``pose``: (x, y, θ) of ``base_link`` in the world frame, m and rad."""
+        z = np.asarray(ranges, dtype=float).ravel()
+        if beams is None:
+            x, y, r, which = self._all
+            limits = np.array([beam.max_range for beam in self.beams])
+        else:
+            beams = list(beams)
+            x, y, r, which = self._join(beams)
+            limits = np.array([self.beams[k].max_range for k in beams])
+        if len(z) != len(limits):
+            raise ValueError(f"{len(z)} ranges for {len(limits)} beams")
+        px, py, theta = (float(v) for v in pose)
+        c, s = math.cos(theta), math.sin(theta)
+        i, j = self.grid.to_cell(px + c * x - s * y, py + s * x + c * y)
+        z_sample = z[which]
+        echo = np.isfinite(z_sample)
+        half = self.thickness / 2
+        free = np.where(echo, r < z_sample - half, r < limits[which]) & ~np.isnan(z_sample)
+        occupied = echo & (np.abs(r - z_sample) <= half)
+        nx, ny = self.grid.shape
+        on_grid = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
+        cell = i * ny + j
+        total = nx * ny
+        # one update per cell per reading: keys of (reading, cell), occupied winning
+        occupied_keys = np.unique(which[occupied & on_grid] * total + cell[occupied & on_grid])
+        free_keys = np.setdiff1d(np.unique(which[free & on_grid] * total + cell[free & on_grid]),
+                                 occupied_keys, assume_unique=True)
+        flat = self.log_odds.reshape(-1)
+        np.add.at(flat, occupied_keys % total, self.hit)
+        np.add.at(flat, free_keys % total, self.miss)
+        np.clip(flat, *self.limits, out=flat)
+        return self._write()
+
+    def integrate_range_frame(self, frame: Range, groups: int, pose) -> int:
+        """Fold a RANGE frame (one firing group of a ring of ``groups`` groups whose sonars are
+        this map's beams 0…n−1) in, with the chair at ``pose``; returns the cells changed."""
+        indices, ranges = [], []
+        for slot, value in frame.readings():
+            indices.append(frame.group + slot * groups)
+            ranges.append(value)
+        return self.integrate(ranges, pose, indices) if indices else 0
+
+    def _write(self) -> int:
+        grid = self.grid
+        rise = (self.log_odds > self.occupied_above) & ~self._marked
+        fall = (self.log_odds < self.free_below) & self._marked
+        changed = 0
+        if rise.any():
+            changed += grid.mark_occupied(np.column_stack(grid.to_world(*np.nonzero(rise))))
+            self._marked |= rise
+        if fall.any():
+            changed += grid.mark_free(np.column_stack(grid.to_world(*np.nonzero(fall))))
+            self._marked &= ~fall
+        return changed
+
+    @property
+    def probability(self) -> np.ndarray:
+        """Occupancy probability of every cell, ``1 − 1 / (1 + exp(l))``."""
+        return 1.0 - 1.0 / (1.0 + np.exp(self.log_odds))
