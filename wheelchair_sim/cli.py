@@ -6,7 +6,7 @@
     wheelchair-sim node NAME --scenario SCENARIO [--bus PROFILE]
     wheelchair-sim launch SCENARIO [--bus PROFILE] [--without NODE ...]
     wheelchair-sim driver joystick [--device PATH|NAME] [--config FILE] [--bus PROFILE] [--list]
-    wheelchair-sim render [WORLD] [--output FILE] [--view oblique|top]
+    wheelchair-sim render [WORLD] [--output FILE] [--view oblique|top] [--rays [--at S]]
     wheelchair-sim urdf [--spec FILE] [--output FILE]
     wheelchair-sim budget [--nodes N] [--authenticated] [--range-sensors] [--json]
     wheelchair-sim loss-budget [--hours H] [--seed N]
@@ -230,8 +230,36 @@ def _loss_budget(args: argparse.Namespace) -> int:
 def _render(args: argparse.Namespace) -> int:
     from .plant.render import render_png
 
+    if args.rays:
+        return _render_rays(args)
     with Plant(_world(args.world), PlantConfig(settle_time=0.0)) as plant:
         path = render_png(plant, args.output, args.width, args.height, args.view)
+    print(path)
+    return 0
+
+
+def _render_rays(args: argparse.Namespace) -> int:
+    """One frame of the default range sensors at the world's start, as a plan with their rays
+    and the sensed map they make (a log-odds grid, ``navigation/sensed.py``)."""
+    from .navigation.occupancy import OccupancyGrid
+    from .navigation.sensed import SensedMap
+    from .plant.range_sensors import RangeScan, RangeSensorsConfig
+    from .plant.render import top_view_png
+
+    world = _world(args.world)
+    with Plant(world, PlantConfig(settle_time=0.0, range_sensors=RangeSensorsConfig())) as plant:
+        plant.step(round(args.at / plant.dt))
+        truth = plant.truth
+        pose = (truth.x, truth.y, truth.theta)
+        lidar = plant.lidar_scan()
+        groups = [plant.sonar_scan(group) for group in range(len(plant.sonar_groups))]
+        sonar = RangeScan(plant.time, sum((g.beams for g in groups), ()), sum((g.ranges for g in groups), ()))
+        grid = OccupancyGrid((truth.x - 11, truth.y - 11), (440, 440))
+        sensed = SensedMap(grid, plant.lidar_beams())
+        for _ in range(2):  # two sweeps: a cell is marked once it was hit twice
+            sensed.integrate(lidar.ranges, pose)
+        path = top_view_png(plant, args.output, sonar=sonar, lidar=lidar, grid=grid,
+                            width=args.width, height=args.height)
     print(path)
     return 0
 
@@ -351,6 +379,10 @@ def parser() -> argparse.ArgumentParser:
     render.add_argument("world", nargs="?", help=f"world file (default: configs/{DEFAULT_WORLD})")
     render.add_argument("--output", "-o", default="world.png", help="PNG file (default: world.png)")
     render.add_argument("--view", choices=["oblique", "top"], default="oblique")
+    render.add_argument("--rays", action="store_true",
+                        help="a plan with the default sonar ring's and lidar's rays and the grid they sense")
+    render.add_argument("--at", type=float, default=0.0,
+                        help="with --rays: seconds into the world (its movers walk), default 0")
     render.add_argument("--width", type=_count(16, "pixels"), default=960)
     render.add_argument("--height", type=_count(16, "pixels"), default=640)
     render.set_defaults(run=_render)

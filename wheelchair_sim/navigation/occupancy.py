@@ -4,7 +4,8 @@ One grid in the world frame (x forward from the start, y left, metres; REP 103) 
 layers of occupied cells:
 
 - **the map**: the world's static obstacles (:mod:`wheelchair_sim.plant.world`: boxes with a
-  yaw, cylinders, walls as boxes), rasterised when the grid is built;
+  yaw, cylinders, walls as boxes), rasterised when the grid is built; those marked
+  ``mapped: false`` (and the world's movers) are not in the map, only in the world;
 - **sensed**: cells a range sensor marks occupied where its returns land
   (:meth:`OccupancyGrid.mark_occupied`) and frees again when the return is gone
   (:meth:`OccupancyGrid.mark_free`, :meth:`OccupancyGrid.clear_sensed`). Freeing touches only
@@ -125,7 +126,8 @@ class OccupancyGrid:
         cells = np.ceil((high - low) / resolution).astype(int)
         grid = cls(low, cells, resolution, inflation)
         for obstacle in world.obstacles:
-            grid._rasterise(obstacle)
+            if obstacle.mapped:
+                grid._rasterise(obstacle)
         return grid
 
     # --- frames -------------------------------------------------------------------------

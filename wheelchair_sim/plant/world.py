@@ -14,7 +14,9 @@ A world file (YAML, under ``configs/worlds/``) reads like a floor plan::
 
 Positions are in the world frame (x forward from the start, y left, metres), yaw in radians
 counter-clockwise. Every obstacle stands on the floor and has a unique name, which is how
-contacts and clearances are reported.
+contacts and clearances are reported. An obstacle with ``mapped: false`` stands in the world
+but not in the chair's map (a chair someone left in the hallway): the deliberative layer's grid
+leaves it out (``navigation/occupancy.py``), the physics and the range sensors do not.
 
 Moving obstacles (``movers``) are people and things that walk the floor: an upright cylinder
 (a person is about 0.25 m in radius, 1.7 m tall) that starts at the first point of its
@@ -62,6 +64,7 @@ class Pose2D(StrictConfig):
 class Box(StrictConfig):
     type: Literal["box"]
     name: str
+    mapped: bool = pydantic.Field(True, description="in the chair's map; False: only sensed")
     x: float
     y: float
     size: Length3
@@ -71,6 +74,7 @@ class Box(StrictConfig):
 class Cylinder(StrictConfig):
     type: Literal["cylinder"]
     name: str
+    mapped: bool = pydantic.Field(True, description="in the chair's map; False: only sensed")
     x: float
     y: float
     radius: Positive
@@ -82,6 +86,7 @@ class Wall(StrictConfig):
 
     type: Literal["wall"]
     name: str
+    mapped: bool = pydantic.Field(True, description="in the chair's map; False: only sensed")
     start: Point2
     end: Point2
     thickness: Positive = 0.1
@@ -100,7 +105,7 @@ class Wall(StrictConfig):
     def as_box(self) -> Box:
         """The same wall as a box centred between its ends."""
         (x0, y0), (x1, y1) = self.start, self.end
-        return Box(type="box", name=self.name, x=(x0 + x1) / 2, y=(y0 + y1) / 2,
+        return Box(type="box", name=self.name, mapped=self.mapped, x=(x0 + x1) / 2, y=(y0 + y1) / 2,
                    size=(self.length, self.thickness, self.height),
                    yaw=math.atan2(y1 - y0, x1 - x0))
 
