@@ -7,9 +7,11 @@ Burgard and Fox, *Probabilistic Robotics* (MIT Press 2005), §9.2, Table 9.1
 (m) of a beam at the chair's pose, the cells the beam covers (its cone, ``|φ − θ_beam| ≤ β/2``
 with β its width; the ray for a lidar beam) at distance ``r`` from the beam's origin get
 
-- ``l += l_occ``  where ``|r − z| ≤ α/2`` and ``z`` is an echo (α: the obstacles' thickness,
-  one cell by default),
-- ``l += l_free`` where ``r < z − α/2`` (``r < max_range`` for no echo: nothing was there),
+- ``l += l_occ`` in the cells holding the echo's end point on each direction of the cone
+  (``r = z``; Table 9.2's ``|r − z| < α/2`` band, α the obstacles' thickness, narrowed to the
+  cell the end point is in, so a return on a cell boundary marks one cell, not two),
+- ``l += l_free`` where ``r < z − α/2`` (α: one cell by default; ``r < max_range`` for no
+  echo: nothing was there),
 - nothing beyond (the beam says nothing behind what it hit),
 
 once per reading whatever the number of samples of the cone in the cell, occupied winning
@@ -74,20 +76,27 @@ class SensedMap:
         self._samples = [self._beam_samples(beam) for beam in self.beams]
         self._all = self._join(range(len(self.beams)))
 
-    def _beam_samples(self, beam: Beam) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Sample points of one beam's cone in ``base_link`` (x, y, m) and their distance from
-        the beam's origin (m): every half cell along and across the beam, out to max range."""
+    def _beam_samples(self, beam: Beam) -> tuple[np.ndarray, ...]:
+        """One beam's cone in ``base_link``: sample points (x, y, m) every half cell along and
+        across it out to max range with their distance from the beam's origin (m), and the
+        directions of its fan (the cone's edges and rays between them, no more than half a cell
+        apart at max range) as the origin and unit vectors (x, y; cos, sin)."""
         step = self.grid.resolution / 2
         r = np.arange(step / 2, beam.max_range + self.thickness / 2, step)
         across = max(1, int(math.ceil(beam.width * beam.max_range / step)) + 1) if beam.width > 0 else 1
         phi = beam.yaw + (np.linspace(-beam.width / 2, beam.width / 2, across) if across > 1 else np.zeros(1))
         rr, pp = np.meshgrid(r, phi, indexing="ij")
-        return (beam.x + rr * np.cos(pp)).ravel(), (beam.y + rr * np.sin(pp)).ravel(), rr.ravel()
+        fan = np.ones(len(phi))
+        return ((beam.x + rr * np.cos(pp)).ravel(), (beam.y + rr * np.sin(pp)).ravel(), rr.ravel(),
+                beam.x * fan, beam.y * fan, np.cos(phi), np.sin(phi))
 
     def _join(self, indices) -> tuple[np.ndarray, ...]:
+        """The samples of the beams ``indices`` as one set, with the reading each belongs to."""
         parts = [self._samples[k] for k in indices]
+        joined = tuple(np.concatenate([p[axis] for p in parts]) for axis in range(7))
         which = np.concatenate([np.full(len(p[0]), slot) for slot, p in enumerate(parts)])
-        return (*(np.concatenate([p[axis] for p in parts]) for axis in range(3)), which)
+        fan_which = np.concatenate([np.full(len(p[3]), slot) for slot, p in enumerate(parts)])
+        return (*joined, which, fan_which)
 
     def integrate(self, ranges, pose, beams: Sequence[int] | None = None) -> int:
         """Fold one reading per beam into the map; returns how many grid cells changed.
@@ -97,30 +106,37 @@ class SensedMap:
         ``pose``: (x, y, θ) of ``base_link`` in the world frame, m and rad."""
         z = np.asarray(ranges, dtype=float).ravel()
         if beams is None:
-            x, y, r, which = self._all
+            samples = self._all
             limits = np.array([beam.max_range for beam in self.beams])
         else:
             beams = list(beams)
-            x, y, r, which = self._join(beams)
+            samples = self._join(beams)
             limits = np.array([self.beams[k].max_range for k in beams])
+        x, y, r, fan_x, fan_y, fan_c, fan_s, which, fan_which = samples
         if len(z) != len(limits):
             raise ValueError(f"{len(z)} ranges for {len(limits)} beams")
         px, py, theta = (float(v) for v in pose)
         c, s = math.cos(theta), math.sin(theta)
-        i, j = self.grid.to_cell(px + c * x - s * y, py + s * x + c * y)
+
+        def cells(bx, by):  # base_link points to (on the grid, flat cell index)
+            i, j = self.grid.to_cell(px + c * bx - s * by, py + s * bx + c * by)
+            nx, ny = self.grid.shape
+            return (i >= 0) & (i < nx) & (j >= 0) & (j < ny), i * ny + j
+
+        total = self.grid.shape[0] * self.grid.shape[1]
+        # the echo's end point on each direction of the beam's fan is occupied
+        z_fan = z[fan_which]
+        echo = np.isfinite(z_fan)
+        on_grid, cell = cells(fan_x[echo] + z_fan[echo] * fan_c[echo], fan_y[echo] + z_fan[echo] * fan_s[echo])
+        occupied_keys = np.unique(fan_which[echo][on_grid] * total + cell[on_grid])
+        # the way there is free, short of the obstacle's thickness; all of it without an echo
         z_sample = z[which]
-        echo = np.isfinite(z_sample)
-        half = self.thickness / 2
-        free = np.where(echo, r < z_sample - half, r < limits[which]) & ~np.isnan(z_sample)
-        occupied = echo & (np.abs(r - z_sample) <= half)
-        nx, ny = self.grid.shape
-        on_grid = (i >= 0) & (i < nx) & (j >= 0) & (j < ny)
-        cell = i * ny + j
-        total = nx * ny
-        # one update per cell per reading: keys of (reading, cell), occupied winning
-        occupied_keys = np.unique(which[occupied & on_grid] * total + cell[occupied & on_grid])
-        free_keys = np.setdiff1d(np.unique(which[free & on_grid] * total + cell[free & on_grid]),
-                                 occupied_keys, assume_unique=True)
+        free = np.where(np.isfinite(z_sample), r < z_sample - self.thickness / 2, r < limits[which])
+        free &= ~np.isnan(z_sample)
+        on_grid, cell = cells(x[free], y[free])
+        free_keys = np.unique(which[free][on_grid] * total + cell[on_grid])
+        # one update per cell per reading, occupied winning
+        free_keys = np.setdiff1d(free_keys, occupied_keys, assume_unique=True)
         flat = self.log_odds.reshape(-1)
         np.add.at(flat, occupied_keys % total, self.hit)
         np.add.at(flat, free_keys % total, self.miss)
