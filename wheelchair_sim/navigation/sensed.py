@@ -14,8 +14,10 @@ with β its width; the ray for a lidar beam) at distance ``r`` from the beam's o
   echo: nothing was there),
 - nothing beyond (the beam says nothing behind what it hit),
 
-once per reading whatever the number of samples of the cone in the cell, occupied winning
-over free within one reading. ``l`` is clamped to ``limits``, so what was seen long enough
+once per scan (one :meth:`SensedMap.integrate` call: a lidar sweep, a sonar group) whatever
+the number of beams and samples that fall in the cell, occupied winning over free: the beams of
+one scan are not independent measurements of a cell, and counting them once keeps a cell near
+the sensor, crossed by many beams, from being freed faster than one far away. ``l`` is clamped to ``limits``, so what was seen long enough
 can still be unseen in a bounded number of readings: an obstacle that leaves (a person walking
 on) is freed after ``(l_max − free_below) / |l_free|`` readings see through it.
 
@@ -123,23 +125,23 @@ class SensedMap:
             nx, ny = self.grid.shape
             return (i >= 0) & (i < nx) & (j >= 0) & (j < ny), i * ny + j
 
-        total = self.grid.shape[0] * self.grid.shape[1]
         # the echo's end point on each direction of the beam's fan is occupied
         z_fan = z[fan_which]
         echo = np.isfinite(z_fan)
         on_grid, cell = cells(fan_x[echo] + z_fan[echo] * fan_c[echo], fan_y[echo] + z_fan[echo] * fan_s[echo])
-        occupied_keys = np.unique(fan_which[echo][on_grid] * total + cell[on_grid])
+        hit = np.zeros(self.log_odds.size, dtype=bool)
+        hit[cell[on_grid]] = True
         # the way there is free, short of the obstacle's thickness; all of it without an echo
         z_sample = z[which]
         free = np.where(np.isfinite(z_sample), r < z_sample - self.thickness / 2, r < limits[which])
-        free &= ~np.isnan(z_sample)
+        free &= ~np.isnan(z_sample)  # a faulty reading says nothing
         on_grid, cell = cells(x[free], y[free])
-        free_keys = np.unique(which[free][on_grid] * total + cell[on_grid])
-        # one update per cell per reading, occupied winning
-        free_keys = np.setdiff1d(free_keys, occupied_keys, assume_unique=True)
+        passed = np.zeros(self.log_odds.size, dtype=bool)
+        passed[cell[on_grid]] = True
+        passed &= ~hit  # once per cell per scan, occupied winning
         flat = self.log_odds.reshape(-1)
-        np.add.at(flat, occupied_keys % total, self.hit)
-        np.add.at(flat, free_keys % total, self.miss)
+        flat[hit] += self.hit
+        flat[passed] += self.miss
         np.clip(flat, *self.limits, out=flat)
         return self._write()
 
