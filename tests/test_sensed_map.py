@@ -124,10 +124,10 @@ def test_the_sensed_map_reads_a_plants_lidar_scan(make_plant):
     assert not grid.occupied.any()
     sensed = SensedMap(grid, plant.lidar_beams())
     truth = plant.truth
-    for _ in range(2):
+    for _ in range(3):
         sensed.integrate(plant.lidar_scan().ranges, (truth.x, truth.y, truth.theta))
     xs, ys = grid.to_world(*np.nonzero(grid.occupied))
-    assert len(xs) >= 8  # the crate's near face, 0.5 m wide, in 5 cm cells
+    assert ys.min() < -0.15 and ys.max() > 0.15  # the crate's near face, 0.5 m wide
     assert np.all(np.abs(xs - 2.75) <= 0.06) and np.all(np.abs(ys) <= 0.3)
     assert grid.clearance(1.5, 0.0) == pytest.approx(1.25, abs=0.15)
 

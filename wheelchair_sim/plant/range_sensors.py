@@ -96,11 +96,12 @@ class SonarRingConfig(StrictConfig):
 
 
 class LidarConfig(StrictConfig):
-    """A planar scanning lidar (figures of a typical indoor safety scanner: 270° at 0.5°)."""
+    """A planar scanning lidar (figures of a typical indoor scanner: 270° at 1°, 10 Hz; at 0.5°
+    a sweep costs twice the rays, see ``benchmarks/range_speed.py``)."""
 
     rate_hz: pydantic.PositiveFloat = pydantic.Field(10.0, description="scans a second")
     fov_deg: pydantic.confloat(gt=0.0, le=360.0) = 270.0
-    resolution_deg: pydantic.confloat(gt=0.0, le=45.0) = 0.5
+    resolution_deg: pydantic.confloat(gt=0.0, le=45.0) = 1.0
     min_range: pydantic.PositiveFloat = 0.1
     max_range: pydantic.PositiveFloat = 10.0
     range_sigma: pydantic.NonNegativeFloat = pydantic.Field(0.01, description="m, one beam")
