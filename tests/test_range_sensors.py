@@ -254,7 +254,7 @@ def test_a_beam_width_of_0_or_180_degrees_or_more_is_refused_naming_it(width):
 @pytest.mark.parametrize("sensor, settings", [("lidar", {"rate_hz": 500}), ("sonar", {"rate_hz": 300}),
                                               ("sonar", {"rate_hz": 100, "groups": 4})])
 def test_a_sensor_faster_than_the_physics_is_refused_naming_it(sensor, settings):
-    with pytest.raises(ConfigError, match=rf"range_sensors\.{sensor}\.rate_hz"):
+    with pytest.raises(ConfigError, match=rf"plant.yaml: range_sensors: .*{sensor}\.rate_hz .* the physics rate"):
         validate(PlantConfig, {"range_sensors": {sensor: settings}}, "plant.yaml")
 
 

@@ -132,6 +132,19 @@ def test_the_sensed_map_reads_a_plants_lidar_scan(make_plant):
     assert grid.clearance(1.5, 0.0) == pytest.approx(1.25, abs=0.15)
 
 
+def test_a_node_without_the_plant_gets_the_plants_beams_from_the_chair_spec(make_plant):
+    from wheelchair_sim.plant.chair import ChairSpec, sensor_beams
+    from wheelchair_sim.plant.range_sensors import RangeSensorsConfig
+
+    plant = make_plant(range_sensors={})
+    sonar, lidar = sensor_beams(ChairSpec(), RangeSensorsConfig())
+    for ours, theirs in ((sonar, plant.sonar_beams()), (lidar, plant.lidar_beams())):
+        assert len(ours) == len(theirs) > 0
+        for a, b in zip(ours, theirs):
+            assert (a.x, a.y, a.yaw, a.width, a.max_range) == pytest.approx(
+                (b.x, b.y, b.yaw, b.width, b.max_range), abs=1e-5)
+
+
 def test_bad_settings_are_refused():
     grid = OccupancyGrid((0, 0), (10, 10))
     with pytest.raises(ConfigError, match="beams"):

@@ -9,6 +9,9 @@ Pure functions and classes on numpy arrays; no bus, no physics engine (the navig
 - ``occupancy``: what the DL knows of the obstacles: an occupancy grid of the world's static
   obstacles, open to sensed ones, with a conservative Euclidean distance field and inflation by
   the chair's footprint plus a safety margin.
+- ``sensed``: the grid's sensed layer from range readings (sonar ring, lidar) and the pose:
+  log-odds occupancy with the inverse range sensor model (Thrun, Burgard and Fox 2005), so
+  obstacles the map does not know appear and disappear. Not yet used by the navigation node.
 - ``planner``: collision-free way-points on that grid (A* with a clearance cost, line-of-sight
   post-smoothing), checked with the chair's footprint along the B-spline the sequencer follows;
   blocked or unreachable requests are outcomes with a message. Not yet used by the navigation

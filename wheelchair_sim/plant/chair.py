@@ -19,7 +19,8 @@ from dataclasses import dataclass
 import pydantic
 
 from ..config import StrictConfig
-from .range_sensors import LIDAR_LINK, SONAR_LINK, Mount, SensorMounts
+from .range_sensors import (LIDAR_LINK, SONAR_LINK, Beam, Mount, RangeSensorsConfig, SensorMounts,
+                            lidar_beams, sonar_beams)
 from .sensors import EncoderConfig
 
 Positive = pydantic.PositiveFloat
@@ -154,6 +155,19 @@ class ChairSpec(StrictConfig):
         length = self.frame_rear + self.frame_front
         width = max(self.track + self.drive_wheel_width, self.seat_width)
         return length, width
+
+
+def sensor_beams(spec: ChairSpec, sensors: RangeSensorsConfig) -> tuple[list[Beam], list[Beam]]:
+    """The sonar ring's beams (by sonar number) and the lidar's (right to left) of a chair built
+    to ``spec`` with ``sensors``, in ``base_link``: what ``Plant.sonar_beams()`` and
+    ``Plant.lidar_beams()`` read off the URDF made from ``spec``, for a node that has the spec
+    and not the plant (a sensed map's beams)."""
+    mounts = spec.sensor_mounts()
+    sonars = [(m.x, m.y, m.z, m.yaw) for field, m in mounts.items() if field.startswith("sensors.sonars.")]
+    lidar = mounts.get("sensors.lidar")
+    return (sonar_beams(sonars, sensors.sonar) if sensors.sonar is not None and sonars else [],
+            lidar_beams((lidar.x, lidar.y, lidar.z, lidar.yaw), sensors.lidar)
+            if sensors.lidar is not None and lidar is not None else [])
 
 
 @dataclass(frozen=True)

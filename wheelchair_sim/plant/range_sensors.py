@@ -136,14 +136,14 @@ class RangeSensorsConfig(StrictConfig):
         """A ValueError naming the field when a sensor would scan faster than the physics."""
         if self.sonar is not None:
             if self.sonar.rate_hz > physics_rate_hz:
-                raise ValueError(f"range_sensors.sonar.rate_hz {self.sonar.rate_hz:g} Hz is above the "
+                raise ValueError(f"sonar.rate_hz {self.sonar.rate_hz:g} Hz is above the "
                                  f"physics rate ({physics_rate_hz:g} Hz)")
             if self.sonar.rate_hz * self.sonar.groups > physics_rate_hz:
-                raise ValueError(f"range_sensors.sonar.rate_hz × groups ({self.sonar.rate_hz:g} × "
+                raise ValueError(f"sonar.rate_hz × groups ({self.sonar.rate_hz:g} × "
                                  f"{self.sonar.groups}) fires groups faster than the physics rate "
                                  f"({physics_rate_hz:g} Hz)")
         if self.lidar is not None and self.lidar.rate_hz > physics_rate_hz:
-            raise ValueError(f"range_sensors.lidar.rate_hz {self.lidar.rate_hz:g} Hz is above the "
+            raise ValueError(f"lidar.rate_hz {self.lidar.rate_hz:g} Hz is above the "
                              f"physics rate ({physics_rate_hz:g} Hz)")
 
 

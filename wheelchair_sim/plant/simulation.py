@@ -65,11 +65,12 @@ class PlantConfig(StrictConfig):
     range_sensors: RangeSensorsConfig | None = pydantic.Field(
         None, description="the sonar ring and lidar simulated ({} : the default set); None: none")
 
-    @pydantic.model_validator(mode="after")
-    def _sensor_rates(self) -> "PlantConfig":
-        if self.range_sensors is not None:
-            self.range_sensors.check_rates(self.physics_rate_hz)
-        return self
+    @pydantic.field_validator("range_sensors")
+    @classmethod
+    def _sensor_rates(cls, sensors: RangeSensorsConfig | None, info: pydantic.ValidationInfo):
+        if sensors is not None and "physics_rate_hz" in info.data:
+            sensors.check_rates(info.data["physics_rate_hz"])
+        return sensors
 
 
 @dataclass(frozen=True)
