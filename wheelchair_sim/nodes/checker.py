@@ -332,8 +332,8 @@ class BusFuzzer:
     """A seeded stream of frames for one node under test: a plausible bus, and its corruption.
 
     The genuine senders (:data:`GENUINE_SENDERS`, each a :class:`Transmitter` keyed like the
-    node) drive a chair on the node's clock: the stick holds neutral for 0.6 s, then pushes for
-    2.4 s, and again; the pose, odometry, IMU and wheel commands follow it; every sender beats
+    node) drive a chair on the node's clock: the stick holds neutral for 1.2 s, then pushes for
+    1.8 s, and again; the pose, odometry, IMU and wheel commands follow it; every sender beats
     and, with a key, syncs its command links. :meth:`tick` returns the genuine frames due and
     ``mutations`` corrupt ones of the kinds in :data:`MUTATIONS`, shuffled together. All of it
     comes from one ``numpy.random.Generator`` seeded with ``seed``: a failure reproduces from
@@ -343,8 +343,11 @@ class BusFuzzer:
     ``by_kind`` counts the frames made by kind ("genuine" or a mutation).
     """
 
-    NEUTRAL_SPELL = 0.6  # s
-    PUSH_SPELL = 2.4  # s
+    # The neutral spell outlasts a keyed link's resync (its next SECOC_SYNC, at most the 1 s
+    # sync period, plus the stale watchdog): a link lost in a storm is back before the person
+    # pushes, so the node hears the neutral it needs before it drives again.
+    NEUTRAL_SPELL = 1.2  # s
+    PUSH_SPELL = 1.8  # s
     #: Any valid ESTOP stops the chair until it stands with the stick released, and without a
     #: key anyone can make one: at a fair share a chair under fuzzing would never move, and
     #: the paths that must not move it would go untried. So corrupt frames are ESTOP at this
