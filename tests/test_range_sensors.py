@@ -235,6 +235,31 @@ def test_the_plant_node_sends_a_range_frame_per_group_on_the_dbc_period():
     assert len(fronts) >= 8 and np.median(fronts) == pytest.approx(1.95 - 0.81, abs=WITHIN)
 
 
+def test_one_seed_gives_one_bus_log_with_the_sensors_on(tmp_path):
+    from wheelchair_sim.cli import main
+
+    logs = []
+    for run in ("one", "two"):
+        code = main(["run", "paper_obstacle", "--duration", "2", "--quiet", "--out", str(tmp_path / run),
+                     "--set", "plant.plant.range_sensors={}"])
+        assert code in (0, 1)  # 1: the paper's verdict, B is not reached in 2 s
+        logs.append((tmp_path / run / "bus.log").read_bytes())
+    assert logs[0] == logs[1] and b" 483#" in logs[0]  # RANGE from the plant, node 3
+
+
+def test_a_plan_of_one_frame_shows_the_rays(tmp_path):
+    from PIL import Image
+
+    from wheelchair_sim.cli import main
+    from wheelchair_sim.plant import render
+
+    out = tmp_path / "rays.png"
+    assert main(["render", "configs/worlds/person_crossing.yaml", "--rays", "--at", "2", "-o", str(out),
+                 "--width", "400", "--height", "300"]) == 0
+    colours = {colour for _, colour in Image.open(out).convert("RGB").getcolors(400 * 300)}
+    assert {render._SONAR, render._LIDAR, render._OCCUPIED, render._MOVER} <= colours
+
+
 # -- bad input: one line naming the field ----------------------------------------------------
 
 def test_a_sonar_mounted_inside_the_chair_is_refused_naming_it():

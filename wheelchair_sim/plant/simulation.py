@@ -187,6 +187,7 @@ class Plant:
         """The ray casters of the configured range sensors, at the URDF's sensor links."""
         self.sonar_mounts: list[tuple[float, float, float, float]] = []
         self.lidar_mount: tuple[float, float, float, float] | None = None
+        self.sonar_groups: tuple[tuple[int, ...], ...] = ()
         self._sonar_casters, self._lidar_caster = [], None
         sensors = self.config.range_sensors
         if sensors is None:

@@ -207,6 +207,26 @@ class Status:
 
 
 @_message
+class Heartbeat:
+    """HEARTBEAT: node type, state, health and uptime [s] on the node's clock."""
+
+    MESSAGE: ClassVar[str] = "HEARTBEAT"
+    node_type: NodeType
+    state: NodeState
+    health: Health
+    uptime: float
+
+
+@_message
+class FreshnessSync:
+    """SECOC_SYNC: the next freshness value of a command link, high bits (see ``secoc``)."""
+
+    MESSAGE: ClassVar[str] = "SECOC_SYNC"
+    link: CommandLink
+    freshness_high: int
+
+
+@_message
 class Range:
     """RANGE: one firing group of the sonar ring: sonars ``group + k·G`` in slots k = 0, 1, 2
     (G: the ring's number of groups), ranges [m] valid where their status is OK."""
@@ -251,26 +271,6 @@ class Range:
         return tuple(out)
 
 
-@_message
-class Heartbeat:
-    """HEARTBEAT: node type, state, health and uptime [s] on the node's clock."""
-
-    MESSAGE: ClassVar[str] = "HEARTBEAT"
-    node_type: NodeType
-    state: NodeState
-    health: Health
-    uptime: float
-
-
-@_message
-class FreshnessSync:
-    """SECOC_SYNC: the next freshness value of a command link, high bits (see ``secoc``)."""
-
-    MESSAGE: ClassVar[str] = "SECOC_SYNC"
-    link: CommandLink
-    freshness_high: int
-
-
 ALL: tuple[type, ...] = (
     EmergencyStop,
     WheelCommand,
@@ -280,8 +280,8 @@ ALL: tuple[type, ...] = (
     Pose,
     PoseHeading,
     Status,
-    Range,
     Heartbeat,
     FreshnessSync,
+    Range,
 )
 BY_NAME: dict[str, type] = {cls.MESSAGE: cls for cls in ALL}
