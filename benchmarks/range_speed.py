@@ -5,8 +5,8 @@
    rays) and a bare ``stepSimulation`` of the same plant, each as a ratio to the bare step.
 2. The paper's scenario (``paper_obstacle``) in lockstep with the default range sensors
    (``plant.range_sensors: {}``: the ring at 10 Hz in 4 groups, RANGE frames on the bus, the
-   lidar at 10 Hz on its own link) against the same run without them, rounds alternating,
-   medians reported (noisy machines). The aim: at most 1.2× (within 20 %).
+   lidar at 10 Hz on its own link) against the same run without them, rounds alternating
+   which goes first, medians reported (noisy machines). The aim: at most 1.2× (within 20 %).
 
     python benchmarks/range_speed.py [--repeats N] [--rounds K] [--seconds S]
 
@@ -68,11 +68,10 @@ def main() -> None:
           f"({figures['lidar_scan_to_step']:.2f}×)")
     with_sensors, without, frames = [], [], {}
     with tempfile.TemporaryDirectory() as folder:
-        for _ in range(args.rounds):
-            wall, frames["without"] = lockstep(args.seconds, folder, False)
-            without.append(wall)
-            wall, frames["with"] = lockstep(args.seconds, folder, True)
-            with_sensors.append(wall)
+        for round_ in range(args.rounds):
+            for sensors in ((False, True) if round_ % 2 == 0 else (True, False)):  # ABBA: no order bias
+                wall, frames["with" if sensors else "without"] = lockstep(args.seconds, folder, sensors)
+                (with_sensors if sensors else without).append(wall)
     ratios = [w / o for w, o in zip(with_sensors, without)]
     figures |= {
         "simulated_s": args.seconds,
