@@ -17,8 +17,8 @@ It stands where a real chair's power module and sensors stand. It owns a
 - with range sensors fitted (``plant.range_sensors``), fires the sonar ring one group at a time
   (``groups × rate_hz`` a second) and sends each group's readings as a RANGE frame; sweeps
   the lidar at its rate and hands each scan to :attr:`PlantNode.lidar_link`, the lidar's own
-  link (a lidar is an Ethernet or USB device, not a CAN one, and its scans would take 65 % of
-  a 500 kbit/s bus: ``docs/range_sensors.md``);
+  link (a lidar is an Ethernet or USB device, not a CAN one, and its scans would take a
+  500 kbit/s bus past 40 %: ``docs/range_sensors.md``);
 - optionally simulates a localisation source (``localization``): noisy fixes of the true pose
   at a few hertz, sent as POSE + POSE_HEADING from the plant's node id;
 - records ground truth for metrics, which never goes on the bus.

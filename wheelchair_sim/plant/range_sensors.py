@@ -1,4 +1,4 @@
-"""The chair's range sensors: a ring of ultrasonic sonars and a planar lidar, cast as rays.
+"""The chair's range sensors: a ring of ultrasonic sonars and a planar lidar, as data.
 
 Where the sensors sit is part of the chair's body (:class:`SensorMounts` on
 :class:`~wheelchair_sim.plant.chair.ChairSpec`; the URDF gets one fixed link per mount,

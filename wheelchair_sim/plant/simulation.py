@@ -34,10 +34,9 @@ import pybullet as pb
 import pydantic
 
 from .chair import CASTER_SWIVEL_JOINTS, CASTER_WHEEL_JOINTS, DRIVE_JOINTS
-from ..config import StrictConfig
+from ..config import ConfigError, StrictConfig
 from .motor import MotorConfig, MotorController, SetPointRejected
 from ..resources import urdf_path
-from ..config import ConfigError
 from .range_sensors import (LIDAR_LINK, SONAR_LINK, Beam, RangeNoise, RangeScan, RangeSensorsConfig,
                             lidar_beams, sonar_beams, sonar_groups)
 from .rays import CHAIR_RAY_GROUP, lidar_caster, sonar_caster
@@ -115,9 +114,10 @@ class Plant:
                  rng: np.random.Generator | None = None, imu_rate_hz: float | None = None,
                  range_rng: np.random.Generator | None = None) -> None:
         """``rng`` draws the IMU's noise, ``range_rng`` the range sensors'; None: generators
-        seeded with ``config.seed`` (a node passes its run's streams, see :mod:`wheelchair_sim.seeds`). ``imu_rate_hz`` is how
-        often :meth:`imu_sample` is called, which sets the noise of one sample (Hz); None: the
-        rate the bus carries the IMU frame at, the DBC's cycle time, as the plant node samples it."""
+        seeded with ``config.seed`` (a node passes its run's streams, see
+        :mod:`wheelchair_sim.seeds`). ``imu_rate_hz`` is how often :meth:`imu_sample` is
+        called, which sets the noise of one sample (Hz); None: the rate the bus carries the IMU
+        frame at, the DBC's cycle time, as the plant node samples it."""
         self.world = world or World()
         self.config = config or PlantConfig()
         self.dt = 1.0 / self.config.physics_rate_hz
