@@ -270,6 +270,17 @@ def test_a_sonar_mounted_inside_the_chair_is_refused_naming_it():
         validate(ChairSpec, {"sensors": {"lidar": {"x": 0.15, "y": 0, "z": 0.5}}}, "chair.yaml")
 
 
+def test_the_urdf_command_refuses_a_chair_with_a_sensor_inside_it(tmp_path, capsys):
+    from wheelchair_sim.cli import main
+
+    spec = tmp_path / "chair.yaml"
+    spec.write_text("sensors:\n  lidar: {x: 0.0, y: 0.0, z: 0.0}\n")
+    assert main(["urdf", "--spec", str(spec), "--output", str(tmp_path / "chair.urdf")]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "sensors.lidar at (0, 0, 0) m is inside the chair's" in err
+    assert not (tmp_path / "chair.urdf").exists()
+
+
 @pytest.mark.parametrize("width", [0, 180, 200])
 def test_a_beam_width_of_0_or_180_degrees_or_more_is_refused_naming_it(width):
     with pytest.raises(ConfigError, match=r"range_sensors\.sonar\.beam_width_deg"):
