@@ -345,6 +345,9 @@ class BusFuzzer:
     ``by_kind`` counts the frames made by kind ("genuine" or a mutation).
     """
 
+    # The neutral spell outlasts a keyed link's resync (its next SECOC_SYNC, at most the 1 s
+    # sync period, plus the stale watchdog): a link lost in a storm is back before the person
+    # pushes, so the node hears the neutral it needs before it drives again.
     NEUTRAL_SPELL = 1.2  # s
     PUSH_SPELL = 1.8  # s
     #: Any valid ESTOP stops the chair until it stands with the stick released, and without a
@@ -460,6 +463,8 @@ class BusFuzzer:
             return m.Heartbeat(sender.node_type, m.NodeState.OPERATIONAL, m.Health.OK, round(self.now, 2))
         if name == "ESTOP":
             return m.EmergencyStop(m.StopReason.TEST)
+        if name == "RANGE":  # one sonar group: an echo, nothing in range, an echo
+            return m.Range.of(int(self.now * 40) % 4, (1.5, math.inf, 2.0))
         raise ValueError(f"no genuine {name}")
 
     def genuine(self, now: float, dt: float) -> list[can.Message]:
