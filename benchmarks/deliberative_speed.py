@@ -31,6 +31,7 @@ from wheelchair_sim.navigation.deliberative import DeliberativeConfig, Deliberat
 from wheelchair_sim.navigation.recognition import Maneuver
 from wheelchair_sim.plant.chair import ChairSpec, DriveGeometry
 from wheelchair_sim.runtime.lockstep import run_scenario
+from wheelchair_sim.runtime.metrics import measure
 from wheelchair_sim.runtime.scenario import load_scenario
 
 HAND_ROUTED = ("[[0, 0], [2, 0], [4, 0], [6, 0], [7.5, 0], [9, 0.3], [10.5, 0.9], [12, 1.1], "
@@ -73,7 +74,7 @@ class Idle:
         self.route = route
         self.decision = Decision(Maneuver.AVOID_LEFT, 1.0, route, 1.0, None)
         self.active, self.problem, self.detours, self.plans = True, None, [], 0
-        self.plan_failures, self.maneuver_changes, self.detour = [], 0, None
+        self.plan_failures, self.maneuver_changes, self.detour, self.overrides = [], 0, None, 0
 
     def hear(self, *args) -> None:
         pass
@@ -104,6 +105,9 @@ def whole_run(rounds: int) -> dict:
             start = time.perf_counter()
             result = run_scenario(loaded)
             wall = time.perf_counter() - start
+            navigation = result.node("navigation")
+            assert navigation.stats.task_errors == 0, "the run failed: no figure"
+            assert measure(result).goal.time_to_goal_s is not None, "B not reached: no figure"
         finally:
             navigation_node.DeliberativeLayer = build
         return wall / result.duration

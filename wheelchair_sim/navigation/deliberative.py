@@ -524,6 +524,9 @@ class DeliberativeLayer:
         obstacle while getting closer; and where it must halt (None: not cut)."""
         if margin is None:
             return X, None
+        reach = float(np.max(np.hypot(X[:, 0] - X[0, 0], X[:, 1] - X[0, 1]))) + self.chair.circumscribed_radius
+        if self.grid.clearance(X[0, 0], X[0, 1], math.inf) > reach + margin:
+            return X, None  # nothing within the plan's reach: one lookup, not the outline's
         gaps = np.minimum(outline_clearance(self.grid, self.chair, X, _OUTLINE_SPACING, outside=math.inf), 1e9)
         closer = np.diff(gaps) < 0
         failing = np.flatnonzero((gaps[1:] < margin) & closer)
