@@ -94,8 +94,10 @@ _OUTLINE_SPACING = 0.1  # m between the guard's points on the footprint's outlin
 class DeliberativeConfig(StrictConfig):
     """The deliberative layer's settings (lengths in m, times in s)."""
 
-    obstacles: str = pydantic.Field("map", pattern="^(map|none)$",
-                                    description="map: the world's obstacles; none: knows of none")
+    obstacles: str = pydantic.Field(
+        "map", pattern="^(map|sensed|both|none)$",
+        description="map: the world's mapped obstacles; sensed: what the range sensors see; "
+                    "both; none: knows of none")
     stale: tuple[Obstacle, ...] = pydantic.Field(
         (), description="obstacles on the chair's map that the world no longer has (a stale map)")
     resolution: pydantic.PositiveFloat = pydantic.Field(DEFAULT_RESOLUTION, description="m per grid cell")
@@ -190,6 +192,12 @@ class Detour:
     route_progress: float | None  # m along the route there (a route's detour)
 
 
+def _corners(obstacle) -> list[tuple[float, float]]:
+    from .occupancy import _bounds
+    low, high = _bounds(obstacle)
+    return [tuple(low), tuple(high)]
+
+
 class DeliberativeLayer:
     """The DL of one chair in one world (see the module). ``level`` is the fixed ``R_a`` level
     of a preset or an explicit ``r_a``; None: the shared mode, from the confidence. ``active``
@@ -206,7 +214,9 @@ class DeliberativeLayer:
             covering += [tuple(p) for p in route.path.waypoints]
         if world is None:
             world = World()
-        if c.obstacles == "none":
+        if c.obstacles in ("none", "sensed"):
+            # the map's extent is kept (the grid covers the floor), its obstacles are not known
+            covering += [corner for obstacle in world.obstacles for corner in _corners(obstacle)]
             world = world.model_copy(update={"obstacles": ()})
         if c.stale:
             world = world.model_copy(update={"obstacles": (*world.obstacles, *c.stale)})

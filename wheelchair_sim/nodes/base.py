@@ -47,6 +47,7 @@ from ..protocol.heartbeat import HeartbeatSender, NodeTable, PeerState
 from ..protocol.messages import Health, Heartbeat, NodeState, NodeType
 from ..protocol.settings import ProtocolSettings
 from ..plant.chair import ChairSpec, DriveGeometry
+from ..plant.range_sensors import RangeSensorsConfig
 from ..plant.world import World
 
 Clock = Callable[[], float]
@@ -60,7 +61,11 @@ class RunContext:
     ``seed`` seeds the node's own random generator (each node derives its stream from it and
     its node id); ``world`` is the scenario's world, for nodes that need one (the plant);
     ``chair`` is the drive geometry of the scenario's chair (wheel radius, track, limits), for
-    every node that turns speeds into wheel speeds or wheel counts into distance.
+    every node that turns speeds into wheel speeds or wheel counts into distance;
+    ``range_sensors`` the range sensors its plant carries (None: none), for a node that reads
+    them; ``links`` the run's in-process links by name, which a node that owns one puts there
+    (the plant's ``"lidar"``) and a node built later in the same process may take: a lockstep run
+    has them, separate processes do not.
     """
 
     clock: Clock
@@ -70,6 +75,8 @@ class RunContext:
     key: secoc.SecretKey | None = None
     freshness_start: int = 0
     chair: DriveGeometry = field(default_factory=lambda: DriveGeometry.of(ChairSpec()))
+    range_sensors: RangeSensorsConfig | None = None
+    links: dict = field(default_factory=dict)
 
 
 @dataclass

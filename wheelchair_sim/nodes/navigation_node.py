@@ -85,8 +85,11 @@ from ..navigation.sequencer import MODE_LEVELS, Mode, Sequencer, kinematic_model
 from ..navigation.tracking import TrackingGains
 from ..protocol import LinkState, dbc
 from ..protocol.heartbeat import PeerState
-from ..protocol.messages import (DriveMode, Failsafe, FailsafeCause, Maneuver, NodeType, Status,
-                                 WheelCommand, WheelMode, WheelOdometry)
+from ..protocol.messages import (DriveMode, Failsafe, FailsafeCause, Maneuver, NodeType, Range,
+                                 Status, WheelCommand, WheelMode, WheelOdometry)
+from ..config import ConfigError
+from ..navigation.sensed import SensedMap
+from ..plant.chair import ChairSpec, sensor_beams
 from .base import Node, RunContext
 from .pose_pairing import PosePairing
 
@@ -200,7 +203,7 @@ class HumanOnlyChair:
 
 class NavigationNode(Node):
     node_type = NodeType.NAVIGATION
-    subscribes = ("JOYSTICK", "POSE", "POSE_HEADING", "WHEEL_ODOM")
+    subscribes = ("JOYSTICK", "POSE", "POSE_HEADING", "WHEEL_ODOM", "RANGE")
     sends_commands = ("WHEEL_CMD",)
     Config = NavigationConfig
 
@@ -217,6 +220,9 @@ class NavigationNode(Node):
             context.world, context.chair, c.deliberative, level=c.fixed_level, route=self.path,
             goal=c.destination, active=c.r_a_level < MODE_LEVELS[Mode.MANUAL])
         self.guard_cuts = 0  # sequencer plans the guard cut short
+        self.sonars = self.lidar = None  # the sensed maps (obstacles: sensed or both)
+        if c.deliberative.obstacles in ("sensed", "both"):
+            self._build_sensed_maps(context)
         self._reported_maneuver = None
         self.execution = ExecutionLayer(c.profile, context.chair, c.tracking, self.period)
         self.poses = PosePairing()
@@ -254,6 +260,32 @@ class NavigationNode(Node):
     def start(self) -> None:
         super().start()
         self.command.start()
+        link = self.context.links.get("lidar")
+        if self.lidar is not None and link is not None:
+            link.subscribe(self._hear_lidar)
+            # with the lidar's sweeps the sonars' cones add only their arcs: an echo marks the
+            # whole arc of the cone at its range (the inverse model cannot tell where in the
+            # cone it came from), phantom cells the lidar must keep freeing
+            self.sonars = None
+
+    def _build_sensed_maps(self, context: RunContext) -> None:
+        """The sensed maps of the plant's range sensors into the DL's grid: its lidar from the
+        lidar's own link when the run has one in this process (a lockstep run), else its sonar
+        ring from RANGE (``docs/range_sensors.md``)."""
+        sensors = context.range_sensors
+        if sensors is None:
+            raise ConfigError(f"{self.name}: deliberative.obstacles: "
+                              f"{self.config.deliberative.obstacles!r} needs range sensors on the "
+                              "plant (plant.range_sensors)")
+        sonar_beams, lidar_beams = sensor_beams(ChairSpec(), sensors)
+        grid = self.deliberative.grid
+        self._sonar_groups = sensors.sonar.groups if sensors.sonar is not None else 1
+        self.sonars = SensedMap(grid, sonar_beams) if sonar_beams else None
+        self.lidar = SensedMap(grid, lidar_beams) if lidar_beams else None
+
+    def _hear_lidar(self, scan) -> None:
+        if self.pose is not None:
+            self.lidar.integrate(scan.ranges, tuple(self.pose))
 
     # -- input -------------------------------------------------------------------------------
 
@@ -264,6 +296,9 @@ class NavigationNode(Node):
         if isinstance(message, WheelOdometry):
             if received.node_id == self.config.odometry_node_id:
                 self._measure_wheels(message)
+        elif isinstance(message, Range):
+            if self.sonars is not None and self.pose is not None and received.node_id == self.config.odometry_node_id:
+                self.sonars.integrate_range_frame(message, self._sonar_groups, tuple(self.pose))
         elif received.node_id == self.config.pose_node_id:
             pose = self.poses.add(received)
             if pose is not None:

@@ -111,6 +111,7 @@ class PlantNode(Node):
         self.every(1.0 / self.config.truth_rate_hz, self._record_truth, "truth")
         self.every(0.01, self._watch_commands, "command watchdog")
         self.lidar_link = LidarLink()
+        context.links["lidar"] = self.lidar_link
         sensors = self.config.plant.range_sensors
         if sensors is not None and sensors.sonar is not None:
             self._next_group = 0

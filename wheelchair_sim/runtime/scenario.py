@@ -262,7 +262,15 @@ class LoadedScenario:
                     freshness_start: int = 0) -> RunContext:
         """What a runtime gives each node it builds for this scenario, on ``clock``."""
         return RunContext(clock, seed=self.scenario.seed, world=self.world, settings=self.protocol,
-                          key=key, freshness_start=freshness_start, chair=self.chair)
+                          key=key, freshness_start=freshness_start, chair=self.chair,
+                          range_sensors=self.range_sensors)
+
+    @property
+    def range_sensors(self):
+        """The range sensors the scenario's plant carries (None: none, or no plant node)."""
+        plants = [self.params[entry.name].plant for entry in self.scenario.nodes
+                  if isinstance(self.params[entry.name], PlantNodeConfig)]
+        return plants[0].range_sensors if plants else None
 
     @property
     def name(self) -> str:
