@@ -304,3 +304,31 @@ def test_a_host_too_slow_for_the_node_is_told_to_slow_the_time_scale(caplog):
                        "worst 120 ms late; its peers' watchdogs may trip and brake the chair: run every "
                        "node slower, e.g. --time-scale 0.25"]
     assert runner.summary()["slow_host_warnings"] == 1
+
+
+class FloodBus(can.BusABC):
+    """A bus that always has a frame waiting: more traffic than the node can handle."""
+
+    def __init__(self, channel="flood", **kwargs):
+        super().__init__(channel=channel, **kwargs)
+        self.channel_info = "flood"
+        self.sent = []
+        self._frame = Transmitter(2).encode(Joystick(0, 0))
+
+    def _recv_internal(self, timeout):
+        return self._frame, False
+
+    def send(self, msg, timeout=None):
+        self.sent.append(msg)
+
+
+def test_a_node_flooded_beyond_what_it_can_handle_still_runs_its_tasks_and_stops():
+    bus = FloodBus()
+    runner = RealTimeRunner(drive_node(), lambda: bus, duration=0.5)
+    finished = []
+    thread = threading.Thread(target=lambda: finished.append(runner.run()), daemon=True)
+    thread.start()
+    thread.join(timeout=60)  # a generous bound on a busy machine; before, it never came back
+    assert not thread.is_alive() and finished
+    assert finished[0]["received"] > 0
+    assert any(msg.arbitration_id >> 7 == 0x700 >> 7 for msg in bus.sent)  # its HEARTBEAT ran

@@ -60,6 +60,10 @@ log = logging.getLogger(__name__)
 
 #: logged once the node is on the bus and started (``launch`` reads it from each node's log)
 READY_MARK = "on the bus and running"
+#: frames handled in a row before the runner runs the node's tasks and looks for a stop: a
+#: host too slow for the traffic must not keep a node in its inbox for good (no task, no stop)
+DRAIN_LIMIT = 200
+
 #: the ``UNDECODABLE`` count of a summary's ``rejected``: datagrams that are no CAN frame
 UNDECODABLE = "UNDECODABLE"
 #: a node this far behind its due time (s, node time) or missing this many runs in a second
@@ -316,10 +320,14 @@ class RealTimeRunner:
                     frame = frames.get(timeout=wait) if wait > 0 else frames.get_nowait()
                 except queue.Empty:
                     frame = None
+                handled = 0
                 while frame is not None:
                     self.stats.frames += 1
                     if isinstance(result := node.handle(frame), Rejected):
                         self._warn_of_rejection(result)
+                    handled += 1
+                    if handled >= DRAIN_LIMIT or self._stop.is_set():
+                        break  # a node that cannot keep up still runs its tasks, and stops
                     try:
                         frame = frames.get_nowait()
                     except queue.Empty:
