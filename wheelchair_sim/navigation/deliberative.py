@@ -80,7 +80,7 @@ from ..config import ConfigError, StrictConfig
 from ..plant.chair import DriveGeometry
 from ..plant.world import Obstacle, World
 from .occupancy import DEFAULT_RESOLUTION, OccupancyGrid, inflation_for
-from .planner import DEFAULT_MARGIN, PlanOutcome, WaypointPlanner, footprint_clearance, outline_clearance
+from .planner import DEFAULT_MARGIN, WaypointPlanner, footprint_clearance, outline_clearance
 from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_path
 from .sequencer import ConfidenceCurve
 from .waypoints import WaypointPath
@@ -170,11 +170,6 @@ class Line:
 
     poses: np.ndarray
     s: np.ndarray
-
-    def project(self, pose: np.ndarray) -> tuple[np.ndarray, float]:
-        """The line's pose nearest ``pose``, and its arc length."""
-        k = int(np.argmin(np.sum((self.poses[:, :2] - pose[:2]) ** 2, axis=1)))
-        return self.poses[k].copy(), float(self.s[k])
 
     def at(self, s: float) -> np.ndarray:
         k = int(np.clip(np.searchsorted(self.s, s), 0, len(self.s) - 1))

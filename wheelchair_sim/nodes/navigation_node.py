@@ -73,7 +73,7 @@ from typing import Literal
 import numpy as np
 import pydantic
 
-from ..config import StrictConfig
+from ..config import ConfigError, StrictConfig
 from ..drive.command import HumanCommand
 from ..drive.profile import DriveProfile, MotionLimiter
 from ..estimation.motion_model import tick_delta
@@ -87,7 +87,6 @@ from ..protocol import LinkState, dbc
 from ..protocol.heartbeat import PeerState
 from ..protocol.messages import (DriveMode, Failsafe, FailsafeCause, Maneuver, NodeType, Range,
                                  Status, WheelCommand, WheelMode, WheelOdometry)
-from ..config import ConfigError
 from ..navigation.sensed import SensedMap
 from ..plant.chair import ChairSpec, sensor_beams
 from .base import Node, RunContext
