@@ -103,6 +103,7 @@ class OccupancyGrid:
         self._map = np.zeros(self.shape, dtype=bool)
         self._sensed = np.zeros(self.shape, dtype=bool)
         self._clearance: np.ndarray | None = None
+        self._map_distance: np.ndarray | None = None  # the map layer's alone (it never changes)
         self._nothing_occupied = True
         #: Incremented by every change to the occupied cells.
         self.version = 0
@@ -180,6 +181,7 @@ class OccupancyGrid:
             inside = np.hypot(du, dv) <= grow
         self._map[i0:i1 + 1, j0:j1 + 1] |= inside
         self._changed()
+        self._map_distance = None
 
     def mark_occupied(self, points) -> int:
         """Mark the cells holding sensed obstacle points ``[x, y]`` (m; range returns in the
@@ -228,6 +230,22 @@ class OccupancyGrid:
             self._clearance = field
             self._nothing_occupied = not occupied.any()
         return self._clearance
+
+    def map_clearance(self, x, y, outside: float = math.inf) -> np.ndarray:
+        """Distance (m) from world positions ``(x, y)`` to the map layer's obstacles alone (its
+        cell centres' distance less half a cell diagonal, at the nearest cell; ``outside`` off
+        the grid, ``inf`` with no map obstacle): what the map explains of a range return."""
+        if self._map_distance is None:
+            if self._map.any():
+                self._map_distance = np.maximum(ndimage.distance_transform_edt(
+                    ~self._map, sampling=self.resolution) - self.resolution * math.sqrt(2) / 2, 0.0)
+            else:
+                self._map_distance = np.full(self.shape, np.inf)
+        i, j = self.to_cell(x, y)
+        inside = self.contains(x, y)
+        values = np.full(np.shape(i), outside, dtype=float)
+        values[inside] = self._map_distance[i[inside], j[inside]]
+        return values
 
     @property
     def inflated(self) -> np.ndarray:

@@ -154,6 +154,41 @@ class SensedMap:
             ranges.append(value)
         return self.integrate(ranges, pose, indices) if indices else 0
 
+    def end_points(self, ranges, pose) -> np.ndarray:
+        """The world-frame end points (n, 2; m) of one reading per beam, in the beams' order
+        (NaN where there is no echo or the reading is faulty), with the chair at ``pose``."""
+        z = np.asarray(ranges, dtype=float).ravel()
+        if len(z) != len(self.beams):
+            raise ValueError(f"{len(z)} ranges for {len(self.beams)} beams")
+        z = np.where(np.isfinite(z), z, np.nan)
+        bx = np.array([beam.x for beam in self.beams]) + z * np.cos([beam.yaw for beam in self.beams])
+        by = np.array([beam.y for beam in self.beams]) + z * np.sin([beam.yaw for beam in self.beams])
+        px, py, theta = (float(v) for v in pose)
+        c, s = math.cos(theta), math.sin(theta)
+        return np.column_stack([px + c * bx - s * by, py + s * bx + c * by])
+
+    def forget(self, centre, radius: float) -> int:
+        """Back to the prior (``l = 0``, unmarked) every cell whose centre lies within
+        ``radius`` m of ``centre`` (x, y; m): what a mover stood on was the mover, not the
+        floor's. Returns how many grid cells changed."""
+        grid = self.grid
+        x, y = (float(v) for v in centre)
+        i0, j0 = grid.to_cell(x - radius, y - radius)
+        i1, j1 = grid.to_cell(x + radius, y + radius)
+        i0, j0 = max(int(i0), 0), max(int(j0), 0)
+        i1, j1 = min(int(i1), grid.shape[0] - 1), min(int(j1), grid.shape[1] - 1)
+        if i0 > i1 or j0 > j1:
+            return 0
+        cx, cy = np.meshgrid(grid.xs[i0:i1 + 1], grid.ys[j0:j1 + 1], indexing="ij")
+        inside = np.hypot(cx - x, cy - y) <= radius
+        block = (slice(i0, i1 + 1), slice(j0, j1 + 1))
+        self.log_odds[block][inside] = 0.0
+        marked = self._marked[block] & inside
+        if not marked.any():
+            return 0
+        self._marked[block] &= ~inside
+        return grid.mark_free(np.column_stack([cx[marked], cy[marked]]))
+
     def _write(self) -> int:
         grid = self.grid
         rise = (self.log_odds > self.occupied_above) & ~self._marked
