@@ -80,9 +80,11 @@ from ..config import ConfigError, StrictConfig
 from ..plant.chair import DriveGeometry
 from ..plant.world import Obstacle, World
 from .occupancy import DEFAULT_RESOLUTION, OccupancyGrid, inflation_for
-from .planner import DEFAULT_MARGIN, PlanOutcome, WaypointPlanner, footprint_clearance, outline_clearance
+from .planner import (DEFAULT_MARGIN, PlanOutcome, WaypointPlanner, _outline, footprint_clearance,
+                      outline_clearance)
 from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_path
 from .sequencer import ConfidenceCurve
+from .tracks import MoverTracker, MovingDisc, TrackerConfig
 from .waypoints import WaypointPath
 
 Point = tuple[float, float]
@@ -138,6 +140,11 @@ class DeliberativeConfig(StrictConfig):
         RecognitionConfig(horizon=6.0, threat_time=4.5, threat_spread=0.75),
         description="the recognizer, looking far enough ahead for a detour at walking pace")
     confidence: ConfidenceCurve = ConfidenceCurve()
+    tracks: TrackerConfig = pydantic.Field(
+        TrackerConfig(), description="the movers tracked from the lidar (obstacles sensed or both)")
+    mover_horizon: pydantic.PositiveFloat = pydantic.Field(
+        3.0, description="s of a mover's way ahead (constant velocity) that the guard keeps the "
+                         "chair out of")
 
     @pydantic.model_validator(mode="after")
     def _margins(self) -> "DeliberativeConfig":
@@ -228,6 +235,8 @@ class DeliberativeLayer:
         self._front = centres[-1]  # m ahead of the axle: the recognizer looks from there
         self._front_reach = radius + c.margin
         self.detour: Detour | None = None
+        self.movers: MoverTracker | None = None  # the lidar's tracks, when a node keeps them
+        self.yields = 0  # plans cut for a mover's way
         self._start_problem: str | None = None
         self._goal_problem: str | None = None
         self.detours: list[tuple[float, Maneuver, WaypointPath]] = []  # (time s, for, path) laid
@@ -529,20 +538,87 @@ class DeliberativeLayer:
             return self.config.door_margin
         return self.config.guard_margin
 
-    def guard(self, X: np.ndarray, margin: float | None) -> tuple[np.ndarray, tuple[float, float] | None]:
-        """The plan ``X`` (M+1, 3) cut where the footprint comes within ``margin`` m of an
-        obstacle while getting closer; and where it must halt (None: not cut)."""
+    def guard(self, X: np.ndarray, margin: float | None, time: float | None = None,
+              period: float = 0.1) -> tuple[np.ndarray, tuple[float, float] | None]:
+        """The plan ``X`` (M+1, 3; stage k at ``time + k·period`` s) cut where the footprint
+        comes within ``margin`` m of an obstacle while getting closer, or of a mover's way
+        (:meth:`_mover_gaps`) closer than standing at ``X[0]`` would; and where it must halt
+        (None: not cut)."""
         if margin is None:
             return X, None
+        failing = np.zeros(len(X) - 1, dtype=bool)
         reach = float(np.max(np.hypot(X[:, 0] - X[0, 0], X[:, 1] - X[0, 1]))) + self.chair.circumscribed_radius
-        if self.grid.clearance(X[0, 0], X[0, 1], math.inf) > reach + margin:
-            return X, None  # nothing within the plan's reach: one lookup, not the outline's
-        gaps = np.minimum(outline_clearance(self.grid, self.chair, X, _OUTLINE_SPACING, outside=math.inf), 1e9)
-        closer = np.diff(gaps) < 0
-        failing = np.flatnonzero((gaps[1:] < margin) & closer)
-        if failing.size == 0:
+        if self.grid.clearance(X[0, 0], X[0, 1], math.inf) <= reach + margin:
+            # an obstacle within the plan's reach: the outline's check (else one lookup is enough)
+            gaps = np.minimum(outline_clearance(self.grid, self.chair, X, _OUTLINE_SPACING, outside=math.inf), 1e9)
+            failing |= (gaps[1:] < margin) & (np.diff(gaps) < 0)
+        discs = self.movers.movers(time) if self.movers is not None and time is not None else []
+        yielding = False
+        for disc in discs:
+            gaps, standing = self._mover_gaps(X, disc, period, reach + margin)
+            if gaps is not None:
+                cut = (gaps[1:] < margin) & (gaps[1:] < standing[1:] - 1e-9)
+                yielding |= bool(cut.any()) and not failing[:int(np.argmax(cut)) + 1].any()
+                failing |= cut
+        if not failing.any():
             return X, None
-        k = int(failing[0]) + 1
+        self.yields += yielding
+        k = int(np.flatnonzero(failing)[0]) + 1
         X = X.copy()
         X[k:] = X[k - 1]
         return X, (float(X[k - 1, 0]), float(X[k - 1, 1]))
+
+    def _mover_gaps(self, X: np.ndarray, disc: MovingDisc, period: float,
+                    reach: float) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """The footprint outline's gap (m) at each stage k of ``X`` to the mover's **swept band**
+        from the time of stage k on, and the same gap for the chair standing at ``X[0]``; None
+        when the band is out of the plan's ``reach``.
+
+        The band is the segment its centre walks, widened by its radius: from where it will be
+        at stage k (its velocity) to ``mover_horizon`` s ahead at its ``pace`` along its
+        ``heading``. A mover whose way runs into an obstacle of the grid (a person walking to
+        the hallway's wall) stops there or turns back, and nobody can tell which: its way ends
+        at the wall and the rest of the horizon is walked back from there, so the band reaches
+        back over the way it came, until it has stood long enough to be no mover."""
+        horizon = self.config.mover_horizon
+        centre = np.array([disc.x, disc.y])
+        velocity = np.array([disc.vx, disc.vy])
+        u = np.array(disc.heading)
+        walk = max(disc.pace, disc.speed) * horizon  # m
+        end = centre + walk * u
+        if _segment_distance(X[0, :2][None, :], centre - walk * u, end)[0] - disc.radius > reach:
+            return None, None  # not even the way there and back comes within the plan's reach
+        steps = np.linspace(0.0, walk, max(2, int(math.ceil(walk / self.grid.resolution)) + 1))
+        way = centre[None, :] + steps[:, None] * u[None, :]
+        blocked = np.flatnonzero(self.grid.clearance(way[:, 0], way[:, 1], math.inf) < disc.radius)
+        back = None
+        if blocked.size:
+            wall = float(steps[max(int(blocked[0]) - 1, 0)])  # m to where it meets the wall
+            end = centre + wall * u
+            back = -(walk - 2 * wall)  # m along u where the rest of the horizon takes it back to
+        lead = np.minimum(np.arange(len(X)) * period, horizon)
+        along = lead * float(velocity @ u)  # m along u where it will be at each stage
+        along = np.minimum(along, float((end - centre) @ u))  # no farther than the wall
+        if back is not None:
+            along = np.minimum(along, back)  # or back over the way it came
+        starts = centre[None, :] + along[:, None] * u[None, :]  # (M+1, 2)
+        outline = _outline(self.chair, _OUTLINE_SPACING)
+
+        def points(poses):  # the outline in the world frame, (stages, P, 2)
+            c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
+            return np.stack([poses[:, 0:1] + c * outline[None, :, 0] - s * outline[None, :, 1],
+                             poses[:, 1:2] + s * outline[None, :, 0] + c * outline[None, :, 1]], axis=-1)
+
+        moving = _segment_distance(points(X), starts[:, None, :], end).min(axis=1) - disc.radius
+        here = np.repeat(X[:1], len(X), axis=0)
+        standing = _segment_distance(points(here), starts[:, None, :], end).min(axis=1) - disc.radius
+        return moving, standing
+
+
+def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance (m) from ``points`` (..., 2) to the segments from ``a`` to ``b`` (broadcast)."""
+    ab = b - a
+    length2 = np.sum(ab * ab, axis=-1)
+    t = np.clip(np.sum((points - a) * ab, axis=-1) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+    nearest = a + t[..., None] * ab
+    return np.hypot(*np.moveaxis(points - nearest, -1, 0))

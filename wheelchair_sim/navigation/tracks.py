@@ -25,8 +25,8 @@ person walking across the chair's way is no cell of it, they are a *track*. Each
    disc's centre with σ = ``measurement_sigma``. A track seen in ``confirm`` sweeps is
    confirmed; one unseen for ``coast`` s is dropped.
 
-A confirmed track faster than ``moving_speed`` m/s is a **mover** (and stays one until it slows
-below half that): :meth:`MoverTracker.movers` predicts it to a time as a :class:`MovingDisc`,
+A confirmed track faster than ``moving_speed`` m/s is a **mover**, and stays one until it has
+stood (below half that speed) for ``settle`` s, when it is part of the floor again: :meth:`MoverTracker.movers` predicts it to a time as a :class:`MovingDisc`,
 the deliberative layer's guard stops the chair short of its swept band, and its echoes are kept
 out of the sensed map (:meth:`MoverTracker.observe` says which beams hit one), so the planner
 lays no detour round where a person *was*. Units: m, s, m/s; positions in the world frame.
@@ -61,6 +61,8 @@ class TrackerConfig(StrictConfig):
     coast: pydantic.PositiveFloat = pydantic.Field(0.5, description="s a track lives unseen")
     moving_speed: pydantic.PositiveFloat = pydantic.Field(
         0.4, description="m/s above which a confirmed track is a mover")
+    settle: pydantic.PositiveFloat = pydantic.Field(
+        1.0, description="s a mover stands (below half moving_speed) before it is part of the floor")
     measurement_sigma: pydantic.PositiveFloat = pydantic.Field(
         0.05, description="m, the noise of a cluster's centre")
     acceleration_sigma: pydantic.PositiveFloat = pydantic.Field(
@@ -69,7 +71,9 @@ class TrackerConfig(StrictConfig):
 
 @dataclass(frozen=True)
 class MovingDisc:
-    """A mover at one time: centre ``(x, y)`` (m), velocity ``(vx, vy)`` (m/s), ``radius`` (m)."""
+    """A mover at one time: centre ``(x, y)`` (m), velocity ``(vx, vy)`` (m/s), ``radius`` (m),
+    and how it last walked: ``heading`` (unit x, y) at ``pace`` (m/s, the fastest it went since
+    it last stood ``settle`` s), so a person who slows to turn back is still one who walks."""
 
     track: int
     x: float
@@ -77,6 +81,8 @@ class MovingDisc:
     vx: float
     vy: float
     radius: float
+    heading: tuple[float, float] = (1.0, 0.0)
+    pace: float = 0.0
 
     @property
     def speed(self) -> float:
@@ -92,6 +98,9 @@ class Track:
     hits: int = 1
     seen: float = 0.0  # s, last seen
     moving: bool = False
+    heading: tuple[float, float] = (1.0, 0.0)  # unit, the way it last walked
+    pace: float = 0.0  # m/s, the fastest since it last stood
+    walked: float = -math.inf  # s, when it last walked (at half moving_speed or more)
     history: list = field(default_factory=list)  # (x, y) of the centres it was seen at
 
     @property
@@ -148,7 +157,14 @@ class MoverTracker:
             del track.history[:-30]
             speed = float(np.hypot(*track.velocity))
             if track.hits >= c.confirm:
-                track.moving = speed > (0.5 * c.moving_speed if track.moving else c.moving_speed)
+                if speed >= 0.5 * c.moving_speed:
+                    track.heading = tuple(float(v) for v in track.velocity / speed)
+                    track.pace = max(track.pace, speed) if track.moving else speed
+                    track.walked = time
+                if speed > c.moving_speed:
+                    track.moving = True
+                elif time - track.walked > c.settle:
+                    track.moving, track.pace = False, 0.0  # it stands: part of the floor now
             if track.moving:
                 belongs[members] = True
         self.tracks = [t for t in self.tracks if time - t.seen <= c.coast]
@@ -164,7 +180,8 @@ class MoverTracker:
                 dt = time - track.time
                 (x, y), (vx, vy) = track.position, track.velocity
                 discs.append(MovingDisc(track.number, float(x + vx * dt), float(y + vy * dt),
-                                        float(vx), float(vy), track.radius))
+                                        float(vx), float(vy), track.radius, track.heading,
+                                        track.pace))
         return discs
 
     # --- the steps ------------------------------------------------------------------------

@@ -89,6 +89,7 @@ from ..protocol.messages import (DriveMode, Failsafe, FailsafeCause, Maneuver, N
                                  Status, WheelCommand, WheelMode, WheelOdometry)
 from ..config import ConfigError
 from ..navigation.sensed import SensedMap
+from ..navigation.tracks import MoverTracker
 from ..plant.chair import ChairSpec, sensor_beams
 from .base import Node, RunContext
 from .pose_pairing import PosePairing
@@ -221,6 +222,8 @@ class NavigationNode(Node):
             goal=c.destination, active=c.r_a_level < MODE_LEVELS[Mode.MANUAL])
         self.guard_cuts = 0  # sequencer plans the guard cut short
         self.sonars = self.lidar = None  # the sensed maps (obstacles: sensed or both)
+        self.movers: MoverTracker | None = None  # the lidar's tracks of what walks
+        self._forgotten: set[int] = set()  # movers whose cells the sensed map has let go of
         if c.deliberative.obstacles in ("sensed", "both"):
             self._build_sensed_maps(context)
         self._reported_maneuver = None
@@ -263,6 +266,9 @@ class NavigationNode(Node):
         link = self.context.links.get("lidar")
         if self.lidar is not None and link is not None:
             link.subscribe(self._hear_lidar)
+            grid = self.deliberative.grid
+            self.movers = MoverTracker(grid.map_clearance, self.config.deliberative.tracks)
+            self.deliberative.movers = self.movers
             # with the lidar's sweeps the sonars' cones add only their arcs: an echo marks the
             # whole arc of the cone at its range (the inverse model cannot tell where in the
             # cone it came from), phantom cells the lidar must keep freeing
@@ -284,8 +290,24 @@ class NavigationNode(Node):
         self.lidar = SensedMap(grid, lidar_beams) if lidar_beams else None
 
     def _hear_lidar(self, scan) -> None:
-        if self.pose is not None:
-            self.lidar.integrate(scan.ranges, tuple(self.pose))
+        """A sweep: its echoes the map does not explain to the mover tracker, the rest (and the
+        way to every echo) into the sensed map; a mover's echoes and the cells it stood on stay
+        out of the grid (the guard keeps the chair out of its way; the planner lays no detour
+        round where it was)."""
+        if self.pose is None:
+            return
+        pose = tuple(self.pose)
+        ranges = np.asarray(scan.ranges, dtype=float)
+        lidar = self.lidar.beams[0]
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        sensor = (pose[0] + c * lidar.x - s * lidar.y, pose[1] + s * lidar.x + c * lidar.y)
+        movers = self.movers.observe(self.clock(), self.lidar.end_points(ranges, pose), sensor)
+        for track in self.movers.tracks:
+            if track.moving and track.number not in self._forgotten:
+                self._forgotten.add(track.number)
+                for centre in track.history:
+                    self.lidar.forget(centre, track.radius + self.lidar.grid.resolution)
+        self.lidar.integrate(np.where(movers, np.nan, ranges), pose)
 
     # -- input -------------------------------------------------------------------------------
 
@@ -437,7 +459,7 @@ class NavigationNode(Node):
             reference = human_only_window(x0, u_h, c.sequencer_period, c.horizon)
         plan = self._sequencer(decision.level).plan(reference, u_h, on_branch(x0, reference))
         self._driven = True
-        X, halt = self.deliberative.guard(plan.X, decision.guard_margin)
+        X, halt = self.deliberative.guard(plan.X, decision.guard_margin, now, c.sequencer_period)
         self.guard_cuts += halt is not None
         self.execution.follow(TimedPlan(now, c.sequencer_period, X, halt))
 
@@ -516,4 +538,5 @@ class NavigationNode(Node):
             "problem": dl.problem, "detours_planned": dl.plans,
             "plan_failures": [f"{t:.3f} {message}" for t, message in dl.plan_failures],
             "maneuver_changes": dl.maneuver_changes, "overrides": dl.overrides,
-            "guard_cuts": self.guard_cuts}}
+            "guard_cuts": self.guard_cuts, "yields": dl.yields,
+            "movers_tracked": len({track for _, track, *_ in self.movers.log}) if self.movers else 0}}
