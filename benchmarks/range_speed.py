@@ -7,6 +7,9 @@
    (``plant.range_sensors: {}``: the ring at 10 Hz in 4 groups, RANGE frames on the bus, the
    lidar at 10 Hz on its own link) against the same run without them, rounds alternating
    which goes first, medians reported (noisy machines). The aim: at most 1.2× (within 20 %).
+3. The same with the deliberative layer reading them (``navigation.deliberative.obstacles:
+   both``: the lidar's sweeps into the sensed map and the mover tracker, the guard's check of
+   the movers' bands), against the run without sensors, in the same rounds; the same aim.
 
     python benchmarks/range_speed.py [--repeats N] [--rounds K] [--seconds S]
 
@@ -32,6 +35,8 @@ from wheelchair_sim.runtime.lockstep import run_scenario
 from wheelchair_sim.runtime.scenario import load_scenario
 
 WITH_SENSORS = "plant.plant.range_sensors={}"
+SENSING = "navigation.deliberative.obstacles=both"
+VARIANTS = {"without": (), "with": (WITH_SENSORS,), "sensing": (WITH_SENSORS, SENSING)}
 
 
 def scan_costs(repeats: int) -> dict:
@@ -48,10 +53,10 @@ def scan_costs(repeats: int) -> dict:
             "lidar_scan_to_step": round(lidar / step, 3)}
 
 
-def lockstep(seconds: float, folder: str, sensors: bool) -> tuple[float, int]:
-    loaded = load_scenario("paper_obstacle", (WITH_SENSORS,) if sensors else (), duration=seconds)
+def lockstep(seconds: float, folder: str, variant: str) -> tuple[float, int]:
+    loaded = load_scenario("paper_obstacle", VARIANTS[variant], duration=seconds)
     start = time.perf_counter()
-    result = run_scenario(loaded, Path(folder) / ("with" if sensors else "without"))
+    result = run_scenario(loaded, Path(folder) / variant)
     return time.perf_counter() - start, result.bus.frames
 
 
@@ -66,13 +71,16 @@ def main() -> None:
           f"({figures['sonar_group_to_step']:.2f}×), whole ring {figures['sonar_ring_us']:.0f} µs "
           f"({figures['sonar_ring_to_step']:.2f}×), lidar sweep {figures['lidar_scan_us']:.0f} µs "
           f"({figures['lidar_scan_to_step']:.2f}×)")
-    with_sensors, without, frames = [], [], {}
+    walls, frames = {name: [] for name in VARIANTS}, {}
+    order = list(VARIANTS)
     with tempfile.TemporaryDirectory() as folder:
         for round_ in range(args.rounds):
-            for sensors in ((False, True) if round_ % 2 == 0 else (True, False)):  # ABBA: no order bias
-                wall, frames["with" if sensors else "without"] = lockstep(args.seconds, folder, sensors)
-                (with_sensors if sensors else without).append(wall)
+            for variant in order[round_ % 3:] + order[:round_ % 3]:  # each goes first in turn
+                wall, frames[variant] = lockstep(args.seconds, folder, variant)
+                walls[variant].append(wall)
+    with_sensors, without, sensing = walls["with"], walls["without"], walls["sensing"]
     ratios = [w / o for w, o in zip(with_sensors, without)]
+    sensing_ratios = [w / o for w, o in zip(sensing, without)]
     figures |= {
         "simulated_s": args.seconds,
         "lockstep_without_sim_s_per_wall_s": round(args.seconds / statistics.median(without), 2),
@@ -81,8 +89,14 @@ def main() -> None:
         "cost_ratio_of_medians": round(statistics.median(with_sensors) / statistics.median(without), 3),
         "ratio_min": round(min(ratios), 3),
         "ratio_max": round(max(ratios), 3),
+        "lockstep_sensing_sim_s_per_wall_s": round(args.seconds / statistics.median(sensing), 2),
+        "cost_ratio_sensing_to_without": round(statistics.median(sensing_ratios), 3),
+        "cost_ratio_sensing_of_medians": round(statistics.median(sensing) / statistics.median(without), 3),
+        "sensing_ratio_min": round(min(sensing_ratios), 3),
+        "sensing_ratio_max": round(max(sensing_ratios), 3),
         "frames_without": frames["without"],
         "frames_with": frames["with"],
+        "frames_sensing": frames["sensing"],
         "rounds": args.rounds,
     }
     print(f"paper lockstep without sensors: {figures['lockstep_without_sim_s_per_wall_s']:.1f} simulated s "
@@ -90,6 +104,10 @@ def main() -> None:
     print(f"the sensors cost {figures['cost_ratio_with_to_without']:.3f}× (median of the rounds' ratios; "
           f"rounds {figures['ratio_min']:.3f}–{figures['ratio_max']:.3f}; ratio of the medians "
           f"{figures['cost_ratio_of_medians']:.3f}; aim: at most 1.2×)")
+    print(f"and with the deliberative layer reading them (obstacles: both): "
+          f"{figures['cost_ratio_sensing_to_without']:.3f}× (rounds {figures['sensing_ratio_min']:.3f}–"
+          f"{figures['sensing_ratio_max']:.3f}; ratio of the medians "
+          f"{figures['cost_ratio_sensing_of_medians']:.3f}; aim: at most 1.2×)")
     print(json.dumps(figures))
 
 

@@ -14,6 +14,12 @@ with β its width; the ray for a lidar beam) at distance ``r`` from the beam's o
   echo: nothing was there),
 - nothing beyond (the beam says nothing behind what it hit),
 
+for a lidar's whole sweep, the cone of a beam is its wedge of the sweep (β the bearing between
+beams, Table 9.2's ``|φ − θ_k| ≤ β/2`` taken at its word): the free part of every wedge is one
+polygon, filled at the cell centres at once (Pillow's ``ImageDraw.polygon``), where sampling
+every half cell along 271 rays out to 10 m costs five times as much; a sonar group, or a lidar
+reading a few beams, is sampled;
+
 once per scan (one :meth:`SensedMap.integrate` call: a lidar sweep, a sonar group) whatever
 the number of beams and samples that fall in the cell, occupied winning over free: the beams of
 one scan are not independent measurements of a cell, and counting them once keeps a cell near
@@ -77,6 +83,26 @@ class SensedMap:
         self._marked = np.zeros(grid.shape, dtype=bool)
         self._samples = [self._beam_samples(beam) for beam in self.beams]
         self._all = self._join(range(len(self.beams)))
+        self._wedges = self._sweep_wedges()
+
+    def _sweep_wedges(self) -> tuple[float, float, np.ndarray, np.ndarray] | None:
+        """For a planar lidar's sweep (two or more rays from one origin, bearings increasing, less
+        than a turn in all, so close that a wedge's chord at max range lies within a quarter cell
+        of its arc): the origin and each beam's wedge, from half way to the beam before to half
+        way to the next (rad); None for any other set of beams (a sonar ring)."""
+        beams = self.beams
+        yaw = np.array([beam.yaw for beam in beams])
+        if (len(beams) < 2 or any(beam.width > 0 for beam in beams)
+                or any(math.dist((beam.x, beam.y), (beams[0].x, beams[0].y)) > 1e-9 for beam in beams)
+                or not np.all(np.diff(yaw) > 0) or yaw[-1] - yaw[0] >= 2 * math.pi - np.max(np.diff(yaw))):
+            return None
+        widest = float(np.max(np.diff(yaw)))
+        if max(beam.max_range for beam in beams) * (1 - math.cos(widest / 2)) > self.grid.resolution / 4:
+            return None
+        middle = (yaw[1:] + yaw[:-1]) / 2
+        lo = np.concatenate([[yaw[0] - (yaw[1] - yaw[0]) / 2], middle])
+        hi = np.concatenate([middle, [yaw[-1] + (yaw[-1] - yaw[-2]) / 2]])
+        return beams[0].x, beams[0].y, lo, hi
 
     def _beam_samples(self, beam: Beam) -> tuple[np.ndarray, ...]:
         """One beam's cone in ``base_link``: sample points (x, y, m) every half cell along and
@@ -132,18 +158,43 @@ class SensedMap:
         hit = np.zeros(self.log_odds.size, dtype=bool)
         hit[cell[on_grid]] = True
         # the way there is free, short of the obstacle's thickness; all of it without an echo
-        z_sample = z[which]
-        free = np.where(np.isfinite(z_sample), r < z_sample - self.thickness / 2, r < limits[which])
-        free &= ~np.isnan(z_sample)  # a faulty reading says nothing
-        on_grid, cell = cells(x[free], y[free])
-        passed = np.zeros(self.log_odds.size, dtype=bool)
-        passed[cell[on_grid]] = True
+        if beams is None and self._wedges is not None:
+            passed = self._swept(z, limits, (px, py, c, s))
+        else:
+            z_sample = z[which]
+            free = np.where(np.isfinite(z_sample), r < z_sample - self.thickness / 2, r < limits[which])
+            free &= ~np.isnan(z_sample)  # a faulty reading says nothing
+            on_grid, cell = cells(x[free], y[free])
+            passed = np.zeros(self.log_odds.size, dtype=bool)
+            passed[cell[on_grid]] = True
         passed &= ~hit  # once per cell per scan, occupied winning
         flat = self.log_odds.reshape(-1)
         flat[hit] += self.hit
-        flat[passed] += self.miss
+        np.add(flat, self.miss, out=flat, where=passed)
         np.clip(flat, *self.limits, out=flat)
         return self._write()
+
+    def _swept(self, z: np.ndarray, limits: np.ndarray, frame) -> np.ndarray:
+        """The cells a lidar sweep saw through (flat): those whose centre lies in a beam's
+        wedge (Table 9.2's ``|φ − θ_k| ≤ β/2``, β the bearing between beams) short of its echo
+        by half the thickness (to max range without one; nothing for a faulty reading), one
+        polygon of the wedges filled at once (Pillow's ``ImageDraw.polygon``, edge cells
+        included) rather than a sample every half cell along every ray."""
+        from PIL import Image, ImageDraw  # noqa: PLC0415
+
+        ox, oy, lo, hi = self._wedges
+        reach = np.where(np.isfinite(z), z - self.thickness / 2, limits)
+        reach = np.clip(np.where(np.isnan(z), 0.0, reach), 0.0, None)
+        bearing = np.column_stack([lo, hi]).ravel()
+        bx = np.concatenate([[ox], ox + np.repeat(reach, 2) * np.cos(bearing)])
+        by = np.concatenate([[oy], oy + np.repeat(reach, 2) * np.sin(bearing)])
+        px, py, c, s = frame
+        grid = self.grid
+        u = (px + c * bx - s * by - grid.origin[0]) / grid.resolution - 0.5  # cell centres at integers
+        v = (py + s * bx + c * by - grid.origin[1]) / grid.resolution - 0.5
+        picture = Image.new("1", grid.shape)  # width: cells along x, height: along y
+        ImageDraw.Draw(picture).polygon(list(zip(u.tolist(), v.tolist())), fill=1, outline=1)
+        return np.asarray(picture, dtype=bool).T.ravel()
 
     def integrate_range_frame(self, frame: Range, groups: int, pose) -> int:
         """Fold a RANGE frame (one firing group of a ring of ``groups`` groups whose sonars are
