@@ -6,7 +6,9 @@
 2. The paper's scenario (``paper_obstacle``) in lockstep with the default range sensors
    (``plant.range_sensors: {}``: the ring at 10 Hz in 4 groups, RANGE frames on the bus, the
    lidar at 10 Hz on its own link) against the same run without them, rounds alternating
-   which goes first, medians reported (noisy machines). The aim: at most 1.2× (within 20 %).
+   which goes first, medians reported (noisy machines), and the ratio of the fastest runs of
+   each in processor time (``time.process_time``: what the run itself used, which other jobs
+   on a shared machine disturb least). The aim: at most 1.2× (within 20 %).
 3. The same with the deliberative layer reading them (``navigation.deliberative.obstacles:
    both``: the lidar's sweeps into the sensed map and the mover tracker, the guard's check of
    the movers' bands), against the run without sensors, in the same rounds; the same aim.
@@ -53,11 +55,12 @@ def scan_costs(repeats: int) -> dict:
             "lidar_scan_to_step": round(lidar / step, 3)}
 
 
-def lockstep(seconds: float, folder: str, variant: str) -> tuple[float, int]:
+def lockstep(seconds: float, folder: str, variant: str) -> tuple[float, float, int]:
+    """Wall and processor seconds of one run, and its frames."""
     loaded = load_scenario("paper_obstacle", VARIANTS[variant], duration=seconds)
-    start = time.perf_counter()
+    start, used = time.perf_counter(), time.process_time()
     result = run_scenario(loaded, Path(folder) / variant)
-    return time.perf_counter() - start, result.bus.frames
+    return time.perf_counter() - start, time.process_time() - used, result.bus.frames
 
 
 def main() -> None:
@@ -71,13 +74,14 @@ def main() -> None:
           f"({figures['sonar_group_to_step']:.2f}×), whole ring {figures['sonar_ring_us']:.0f} µs "
           f"({figures['sonar_ring_to_step']:.2f}×), lidar sweep {figures['lidar_scan_us']:.0f} µs "
           f"({figures['lidar_scan_to_step']:.2f}×)")
-    walls, frames = {name: [] for name in VARIANTS}, {}
+    walls, cpu, frames = {name: [] for name in VARIANTS}, {name: [] for name in VARIANTS}, {}
     order = list(VARIANTS)
     with tempfile.TemporaryDirectory() as folder:
         for round_ in range(args.rounds):
             for variant in order[round_ % 3:] + order[:round_ % 3]:  # each goes first in turn
-                wall, frames[variant] = lockstep(args.seconds, folder, variant)
+                wall, used, frames[variant] = lockstep(args.seconds, folder, variant)
                 walls[variant].append(wall)
+                cpu[variant].append(used)
     with_sensors, without, sensing = walls["with"], walls["without"], walls["sensing"]
     ratios = [w / o for w, o in zip(with_sensors, without)]
     sensing_ratios = [w / o for w, o in zip(sensing, without)]
@@ -94,6 +98,9 @@ def main() -> None:
         "cost_ratio_sensing_of_medians": round(statistics.median(sensing) / statistics.median(without), 3),
         "sensing_ratio_min": round(min(sensing_ratios), 3),
         "sensing_ratio_max": round(max(sensing_ratios), 3),
+        "cpu_fastest_ratio_with_to_without": round(min(cpu["with"]) / min(cpu["without"]), 3),
+        "cpu_fastest_ratio_sensing_to_without": round(min(cpu["sensing"]) / min(cpu["without"]), 3),
+        "cpu_fastest_s": {name: round(min(times), 3) for name, times in cpu.items()},
         "frames_without": frames["without"],
         "frames_with": frames["with"],
         "frames_sensing": frames["sensing"],
@@ -108,6 +115,8 @@ def main() -> None:
           f"{figures['cost_ratio_sensing_to_without']:.3f}× (rounds {figures['sensing_ratio_min']:.3f}–"
           f"{figures['sensing_ratio_max']:.3f}; ratio of the medians "
           f"{figures['cost_ratio_sensing_of_medians']:.3f}; aim: at most 1.2×)")
+    print(f"processor time, fastest runs: with the sensors {figures['cpu_fastest_ratio_with_to_without']:.3f}×, "
+          f"and the deliberative layer reading them {figures['cpu_fastest_ratio_sensing_to_without']:.3f}×")
     print(json.dumps(figures))
 
 

@@ -153,3 +153,35 @@ def test_bad_settings_are_refused():
         SensedMap(grid, [AHEAD], hit=-1)
     with pytest.raises(ValueError, match="2 ranges for 1 beams"):
         SensedMap(grid, [AHEAD]).integrate([1.0, 2.0], (0, 0, 0))
+
+
+def test_a_lidar_sweep_frees_its_wedges_where_its_rays_sampled_one_by_one_free_their_lines():
+    from wheelchair_sim.plant.chair import ChairSpec, sensor_beams
+    from wheelchair_sim.plant.range_sensors import RangeSensorsConfig
+
+    _, beams = sensor_beams(ChairSpec(), RangeSensorsConfig())
+    rng = np.random.default_rng(3)
+    ranges = np.where(rng.random(len(beams)) < 0.4, rng.uniform(0.5, 9.0, len(beams)), np.inf)
+    ranges[::17] = np.nan
+    maps = {}
+    for way, which in (("wedges", None), ("rays", list(range(len(beams))))):
+        grid = OccupancyGrid((-11.0, -11.0), (440, 440))
+        maps[way] = SensedMap(grid, beams)
+        maps[way].integrate(ranges, (0.3, -0.2, 0.4), which)
+    wedges, rays = maps["wedges"].log_odds, maps["rays"].log_odds
+    assert np.array_equal(wedges > 0, rays > 0)  # the same echoes
+    # nearly every cell a ray passed, the wedges free too (two rasterisations of one fan: a
+    # wedge a cell wide between short ones, or a cell at max range, may fall to one alone)
+    assert np.count_nonzero(wedges[rays < 0] < 0) >= 0.98 * np.count_nonzero(rays < 0)
+    extra = (wedges < 0) & (rays == 0)  # and between the rays, no farther than their echoes
+    x, y = maps["wedges"].grid.to_world(*np.nonzero(extra))
+    c, s = math.cos(0.4), math.sin(0.4)
+    ox, oy = 0.3 + c * beams[0].x - s * beams[0].y, -0.2 + s * beams[0].x + c * beams[0].y
+    yaw = np.array([beam.yaw for beam in beams])
+    bearing = np.arctan2(y - oy, x - ox) - 0.4
+    k = np.abs(np.remainder(bearing[:, None] - yaw[None, :] + math.pi, 2 * math.pi) - math.pi).argmin(axis=1)
+    reach = np.where(np.isfinite(ranges), ranges, beams[0].max_range)
+    reach = np.where(np.isnan(ranges), 0.0, reach)
+    # (a cell on the edge between two wedges is freed by the farther reaching one)
+    near = np.maximum(reach[k], np.maximum(reach[np.maximum(k - 1, 0)], reach[np.minimum(k + 1, len(beams) - 1)]))
+    assert np.all(np.hypot(x - ox, y - oy) <= near + grid.resolution * math.sqrt(2))

@@ -30,7 +30,8 @@ the sequencer needs (:class:`Decision`):
    only the human drops a detour early: by slowing toward the obstacle on purpose
    (APPROACH_OBSTACLE), or by steering at ``override_turn`` or more for ``override_time`` (their
    line is then a new one; a new detour, if the recognizer calls for one, starts from it). It is
-   replanned when the grid changes (its ``version``); a failed plan is retried; both at most
+   replanned when the grid changes (its ``version``) under it (the rest of the detour no
+   longer keeps ``margin`` from the grid as it is now); a failed plan is retried; both at most
    once per ``replan_period`` s. FREE_DRIVE, APPROACH_OBSTACLE and STOP lay no detour: the
    reference is the human's own path (or the route), so in free driving the team goes where
    the human alone would (``U = B_h U_h``, whatever ``R_a``).
@@ -50,6 +51,15 @@ comes within ``guard_margin`` of an obstacle the grid holds while getting closer
 map's edge; stages that move away from an obstacle are never cut, so the chair can always
 back off): the cut plan stands at its last clear stage, and the execution layer brakes to it on a
 braking curve.
+**Movers** (:attr:`DeliberativeLayer.movers`, the lidar's tracks,
+:mod:`~wheelchair_sim.navigation.tracks`; a node that keeps them sets it) are no part of the
+grid: stage ``k`` of the plan (``k·ΔT`` ahead) is also cut where the outline comes within the
+margin of a mover's **swept band** from that time on (its centre's way over
+``mover_horizon`` s at constant velocity, to a wall and back from it: it may turn back there;
+:meth:`DeliberativeLayer._mover_gaps`), closer than the chair standing at ``X(0)`` would be.
+The chair so stops short of a crossing person's way and goes on once it is clear: it yields,
+where the recognizer, which never sees a mover, lays no detour round them (going round
+someone who walks across the chair's way is going behind them, where they came from).
 This is what stops the chair short of a wall across the corridor (STOP). It keeps only
 ``dock_margin`` while the human approaches on purpose (APPROACH_OBSTACLE), so docking at a
 table is not refused (also when the creeping chair is then judged STOP: the approach holds
@@ -378,7 +388,10 @@ class DeliberativeLayer:
                     detour.confidence = max(detour.confidence, confidence)
                 if detour.version != self.grid.version and t - self._last_plan >= self.config.replan_period:
                     self._last_plan = t
-                    self._plan_detour(t, pose, detour.maneuver, detour.confidence)
+                    if self._still_clear(detour, progress):
+                        detour.version = self.grid.version  # what changed is not in its way
+                    else:
+                        self._plan_detour(t, pose, detour.maneuver, detour.confidence)
                 return
         if maneuver in _DETOURS and t - self._last_plan >= self.config.replan_period:
             if maneuver is not Maneuver.PASS_DOOR and self._dock_ahead(pose) and (
@@ -389,6 +402,16 @@ class DeliberativeLayer:
                 self._plan_doorway(t, pose, doorway, confidence)
             else:
                 self._plan_detour(t, pose, maneuver, confidence)
+
+    def _still_clear(self, detour: Detour, progress: float) -> bool:
+        """Whether the rest of ``detour`` (from ``progress`` m on) keeps the footprint's discs
+        ``margin`` m from the grid's obstacles as it stands now: the planner's own check."""
+        path = detour.path.path
+        s = np.arange(progress, path.length, self.grid.resolution / 2)
+        if s.size == 0:
+            return True
+        gaps = footprint_clearance(self.grid, self.chair, path.configurations(s), self.config.discs)
+        return bool(np.min(gaps) >= self.config.margin)
 
     def _plan_doorway(self, t: float, pose: np.ndarray, name: str, confidence: float) -> None:
         """Through the marked doorway ``name``: square to it ``door_approach`` m before its

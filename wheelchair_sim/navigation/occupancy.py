@@ -9,7 +9,8 @@ layers of occupied cells:
 - **sensed**: cells a range sensor marks occupied where its returns land
   (:meth:`OccupancyGrid.mark_occupied`) and frees again when the return is gone
   (:meth:`OccupancyGrid.mark_free`, :meth:`OccupancyGrid.clear_sensed`). Freeing touches only
-  this layer: a sensor cannot erase a wall of the map.
+  this layer: a sensor cannot erase a wall of the map. :meth:`OccupancyGrid.map_clearance` is
+  the distance to the map layer alone (what the map explains of a range return).
 
 Cell ``(i, j)`` covers ``origin + resolution · ([i, i+1) × [j, j+1))``: ``i`` counts along x,
 ``j`` along y. A cell is occupied when an obstacle comes within half a cell diagonal of its

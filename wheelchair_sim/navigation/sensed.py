@@ -178,8 +178,10 @@ class SensedMap:
         """The cells a lidar sweep saw through (flat): those whose centre lies in a beam's
         wedge (Table 9.2's ``|φ − θ_k| ≤ β/2``, β the bearing between beams) short of its echo
         by half the thickness (to max range without one; nothing for a faulty reading), one
-        polygon of the wedges filled at once (Pillow's ``ImageDraw.polygon``, edge cells
-        included) rather than a sample every half cell along every ray."""
+        polygon of the wedges filled at once (Pillow's ``ImageDraw.polygon``: a cell on the
+        edge between two wedges goes with the farther reaching one) rather than a sample every
+        half cell along every ray (a wedge one cell wide between two long ones may lose a cell
+        it would have freed; the next sweep, from another pose, frees it)."""
         from PIL import Image, ImageDraw  # noqa: PLC0415
 
         ox, oy, lo, hi = self._wedges
@@ -193,7 +195,7 @@ class SensedMap:
         u = (px + c * bx - s * by - grid.origin[0]) / grid.resolution - 0.5  # cell centres at integers
         v = (py + s * bx + c * by - grid.origin[1]) / grid.resolution - 0.5
         picture = Image.new("1", grid.shape)  # width: cells along x, height: along y
-        ImageDraw.Draw(picture).polygon(list(zip(u.tolist(), v.tolist())), fill=1, outline=1)
+        ImageDraw.Draw(picture).polygon(list(zip(u.tolist(), v.tolist())), fill=1)
         return np.asarray(picture, dtype=bool).T.ravel()
 
     def integrate_range_frame(self, frame: Range, groups: int, pose) -> int:
