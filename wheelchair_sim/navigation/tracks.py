@@ -34,6 +34,7 @@ lays no detour round where a person *was*. Units: m, s, m/s; positions in the wo
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -116,14 +117,15 @@ class MoverTracker:
     """Tracks of the objects the map does not explain, from lidar sweeps (see the module).
 
     ``map_clearance``: a function of world ``(x, y)`` arrays giving the distance (m) to the
-    map's obstacles. ``log`` keeps ``(time, track, x, y, vx, vy)`` of every mover at every sweep."""
+    map's obstacles. ``log`` keeps ``(time, track, x, y, vx, vy)`` of every mover at every sweep
+    (the latest 100,000)."""
 
     def __init__(self, map_clearance, settings: TrackerConfig = TrackerConfig()) -> None:
         self.config = settings
         self.map_clearance = map_clearance
         self.tracks: list[Track] = []
         self._numbers = 0
-        self.log: list[tuple[float, int, float, float, float, float]] = []
+        self.log: deque[tuple[float, int, float, float, float, float]] = deque(maxlen=100_000)
 
     def observe(self, time: float, points: np.ndarray, sensor: tuple[float, float]) -> np.ndarray:
         """Fold one sweep in: ``points`` (n, 2), the world-frame end points in bearing order
