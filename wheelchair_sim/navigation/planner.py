@@ -117,14 +117,14 @@ def outline_clearance(grid: OccupancyGrid, chair: DriveGeometry, poses, spacing:
     :func:`footprint_clearance` over-reach the rectangle's front and back by up to 0.2 m, too
     cautious for a guard that lets a person dock."""
     poses = np.atleast_2d(np.asarray(poses, dtype=float))
-    outline = _outline(chair, spacing or grid.resolution)
+    outline = footprint_outline(chair, spacing or grid.resolution)
     c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
     x = poses[:, 0:1] + c * outline[None, :, 0] - s * outline[None, :, 1]
     y = poses[:, 1:2] + s * outline[None, :, 0] + c * outline[None, :, 1]
     return np.min(grid.clearance(x, y, outside), axis=1)
 
 
-def _outline(chair: DriveGeometry, spacing: float) -> np.ndarray:
+def footprint_outline(chair: DriveGeometry, spacing: float) -> np.ndarray:
     """Points along the footprint rectangle's edges, body frame (x ahead of the axle, y left), m."""
     front, rear, half = chair.footprint_front, -chair.footprint_rear, chair.footprint_half_width
     corners = np.array([[front, half], [rear, half], [rear, -half], [front, -half], [front, half]])
