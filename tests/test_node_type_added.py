@@ -90,7 +90,7 @@ def test_a_package_adds_a_node_type_as_an_entry_point(monkeypatch):
     """What a node process of ``launch`` finds with no registry line: the type another
     package declares in the group ``wheelchair_sim.node_types``."""
     monkeypatch.setattr(registry, "NODE_TYPES", {"plant": registry.NODE_TYPES["plant"]})
-    monkeypatch.setattr(registry, "_plugins_loaded", False)
+    monkeypatch.setattr(registry, "_plugins", None)
     point = importlib.metadata.EntryPoint("beat_counter", "beat_counter:BeatCounter", registry.ENTRY_POINT_GROUP)
     monkeypatch.setattr(importlib.metadata, "entry_points",
                         lambda group: [point] if group == registry.ENTRY_POINT_GROUP else [])

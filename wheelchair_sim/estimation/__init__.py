@@ -5,6 +5,8 @@ Pure math on numpy arrays (and filterpy); no bus, no physics engine.
 - ``motion_model``: the differential-drive odometry model, its Jacobians and process noise.
 - ``pose_filter``: the EKF (``PoseFilter``) with gating, slip allowance, odometry restarts,
   staleness and NaN rejection; its configuration models.
+- ``odometry_ekf``: filterpy's EKF with the odometry model as its prediction, imported when
+  a ``PoseFilter`` is built (filterpy imports scipy.stats).
 - ``fix_source``: a simulated localisation fix from ground truth (rate, noise, outliers).
 """
 from wheelchair_sim.estimation.fix_source import PoseFixSource, PoseFixSourceConfig

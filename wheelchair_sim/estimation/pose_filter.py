@@ -4,7 +4,8 @@ State ``s = [x, y, θ, v, ω]`` (m, m, rad, m/s, rad/s; world frame, REP 103/105
 (−π, π]); ``v``, ``ω`` are the mean forward speed and yaw rate over the last prediction
 interval. Motion model, Jacobians and process noise: :mod:`.motion_model`.
 
-``PoseFilter`` predicts from the wheel encoders (or coasts on its own ``v``, ``ω`` while they
+``PoseFilter`` (filterpy's EKF, :mod:`.odometry_ekf`, imported when a filter is built)
+predicts from the wheel encoders (or coasts on its own ``v``, ``ω`` while they
 are stale), then updates from the gyro (``H = [0 0 0 0 1]``) and from a pose fix when one comes
 (``H = [I₃ 0]``), with filterpy's Joseph-form update and a wrapped heading residual. Around the
 updates: chi-square gating of fixes and gyro samples (and relocalising on a fix after several
@@ -27,9 +28,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pydantic
-from filterpy.kalman import ExtendedKalmanFilter
-from scipy.linalg import lapack
-from scipy.stats import chi2
 
 from ..config import StrictConfig
 from . import motion_model as model
@@ -231,15 +229,6 @@ class PoseEstimate:
         return math.sqrt(self.covariance[THETA, THETA])
 
 
-class _OdometryEKF(ExtendedKalmanFilter):
-    """filterpy's EKF with the odometry motion model as its state prediction
-    (filterpy's documented way: override ``predict_x``; ``F`` and ``Q`` are set per step)."""
-
-    def predict_x(self, u=0):
-        distance, turn, dt = u
-        self.x = model.advance(self.x, distance, turn, dt)
-
-
 def _gyro_jacobian(state):
     return _H_GYRO
 
@@ -277,9 +266,16 @@ class PoseFilter:
         if unset:
             raise ValueError(f"the pose filter's geometry lacks {', '.join(unset)} (the estimator "
                              "node takes them from the run's chair; a filter of its own needs them)")
+        # filterpy (and scipy.stats with it) and scipy.linalg are imported once a filter is
+        # built, not with the configuration models a scenario is validated with (.odometry_ekf)
+        from scipy.linalg import lapack
+        from scipy.stats import chi2
+
+        from .odometry_ekf import OdometryEKF
+
         self.config = config
         c = config.initial
-        self.ekf = _OdometryEKF(dim_x=STATE_SIZE, dim_z=3)
+        self.ekf = OdometryEKF(dim_x=STATE_SIZE, dim_z=3)
         self.ekf.x = np.array([x, y, wrap_angle(theta), 0.0, 0.0], dtype=float)
         self.ekf.P = np.diag([c.position ** 2, c.position ** 2, c.heading ** 2,
                               c.speed ** 2, c.yaw_rate ** 2])
@@ -300,6 +296,7 @@ class PoseFilter:
         g = config.geometry
         self._gate = {dof: float(chi2.ppf(config.gate.probability, dof)) for dof in (1, 3)}
         self._modulus = 2 ** g.counter_bits if g.counter_bits else None
+        self._cholesky = lapack.dpotrf
 
     # -- what the node reads ------------------------------------------------------------------
 
@@ -539,7 +536,7 @@ class PoseFilter:
         P = ekf.P = 0.5 * (ekf.P + ekf.P.T)
         # A sum is finite only if every term is; Cholesky (LAPACK potrf) succeeds only if P is
         # positive definite.
-        if math.isfinite(ekf.x.sum() + P.sum()) and lapack.dpotrf(P)[1] == 0:
+        if math.isfinite(ekf.x.sum() + P.sum()) and self._cholesky(P)[1] == 0:
             return True
         ekf.x, ekf.P = saved
         self.numerical_faults += 1

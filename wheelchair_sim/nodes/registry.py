@@ -11,6 +11,12 @@ node per process, as ``launch`` starts them) and replay.
 entries are made from this table (``runtime.scenario.scenario_model``), so the new type's
 ``params`` are validated with the scenario, and both runtimes build it through :func:`build`.
 
+A node type is imported when a scenario first names it (:func:`node_class`), as python-can
+imports an interface's module only when a bus of that interface is made: the table says where
+each one lives (``module:Class``, an entry point's syntax), so a run pays for the imports of
+its own nodes only (the estimator's filterpy, the navigation's planner), and a node process
+for its one node's. :func:`type_names` lists every type without importing any.
+
 A node type that lives in another package needs no line here: its package declares it, as
 python-can's interface plug-ins do, as an entry point of the group ``wheelchair_sim.node_types``
 (``my_node = my_package.my_module:MyNode`` in its ``[options.entry_points]``). Every process
@@ -26,25 +32,22 @@ import pydantic
 
 from ..config import ConfigError
 from .base import Node, RunContext
-from .estimator_node import EstimatorNode
-from .joystick_node import HumanNode, ScriptedJoystick
-from .manual_drive import ManualDrive
-from .navigation_node import NavigationNode
-from .plant_node import PlantNode
 
 #: the entry-point group through which other packages add node types
 ENTRY_POINT_GROUP = "wheelchair_sim.node_types"
 
-NODE_TYPES: dict[str, type[Node]] = {
-    "plant": PlantNode,
-    "scripted_joystick": ScriptedJoystick,
-    "human": HumanNode,
-    "manual_drive": ManualDrive,
-    "estimator": EstimatorNode,
-    "navigation": NavigationNode,
+#: each node type by name: its class, or where it is imported from when first named
+NODE_TYPES: dict[str, type[Node] | str] = {
+    "plant": "wheelchair_sim.nodes.plant_node:PlantNode",
+    "scripted_joystick": "wheelchair_sim.nodes.joystick_node:ScriptedJoystick",
+    "human": "wheelchair_sim.nodes.joystick_node:HumanNode",
+    "manual_drive": "wheelchair_sim.nodes.manual_drive:ManualDrive",
+    "estimator": "wheelchair_sim.nodes.estimator_node:EstimatorNode",
+    "navigation": "wheelchair_sim.nodes.navigation_node:NavigationNode",
 }
 
-_plugins_loaded = False
+#: the entry points of :data:`ENTRY_POINT_GROUP` by name, read on first need
+_plugins: dict[str, importlib.metadata.EntryPoint] | None = None
 
 
 class NodeEntry(Protocol):
@@ -56,35 +59,52 @@ class NodeEntry(Protocol):
     params: pydantic.BaseModel
 
 
-def node_types() -> dict[str, type[Node]]:
-    """Every known node type by name: :data:`NODE_TYPES` and, on first use, the entry points
-    of :data:`ENTRY_POINT_GROUP` (a name already taken keeps its node type)."""
-    global _plugins_loaded
-    if not _plugins_loaded:
-        _plugins_loaded = True
-        for point in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP):
-            if point.name in NODE_TYPES:
-                continue
-            try:
-                NODE_TYPES[point.name] = point.load()
-            except Exception as error:  # a broken plug-in: say which, do not hide the rest
-                raise ConfigError(f"node type {point.name!r} ({point.value}, entry point of "
-                                  f"{ENTRY_POINT_GROUP}) cannot be loaded: {error}") from error
-    for type_name, cls in NODE_TYPES.items():
-        config = getattr(cls, "Config", None)
-        if not (isinstance(config, type) and issubclass(config, pydantic.BaseModel)):
-            raise ConfigError(f"node type {type_name!r} ({cls.__module__}.{cls.__qualname__}) "
-                              "has no Config model of its parameters")
-    return NODE_TYPES
+def _entry_points() -> dict[str, importlib.metadata.EntryPoint]:
+    global _plugins
+    if _plugins is None:
+        _plugins = {point.name: point
+                    for point in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)}
+    return _plugins
+
+
+def is_known(type_name: str) -> bool:
+    """Whether a node type of that name exists (in :data:`NODE_TYPES` or as an entry point),
+    imported or not."""
+    return type_name in NODE_TYPES or type_name in _entry_points()
+
+
+def type_names() -> list[str]:
+    """Every known node type's name, sorted, none of them imported: :data:`NODE_TYPES` and
+    the entry points of :data:`ENTRY_POINT_GROUP` (a name already taken keeps its node type)."""
+    return sorted(set(NODE_TYPES) | set(_entry_points()))
 
 
 def node_class(type_name: str) -> type[Node]:
-    types = node_types()
-    try:
-        return types[type_name]
-    except KeyError:
-        raise ConfigError(
-            f"unknown node type {type_name!r}; known: {', '.join(sorted(types))}") from None
+    """The node type of that name, imported on first use; a name no node type has, a plug-in
+    that cannot be loaded or a type without a ``Config`` model is a ``ConfigError``."""
+    cls = NODE_TYPES.get(type_name)
+    if cls is None:
+        point = _entry_points().get(type_name)
+        if point is None:
+            raise ConfigError(f"unknown node type {type_name!r}; known: {', '.join(type_names())}")
+        try:
+            cls = point.load()
+        except Exception as error:  # a broken plug-in: say which, do not hide the rest
+            raise ConfigError(f"node type {type_name!r} ({point.value}, entry point of "
+                              f"{ENTRY_POINT_GROUP}) cannot be loaded: {error}") from error
+    elif isinstance(cls, str):
+        cls = importlib.metadata.EntryPoint(type_name, cls, ENTRY_POINT_GROUP).load()
+    config = getattr(cls, "Config", None)
+    if not (isinstance(config, type) and issubclass(config, pydantic.BaseModel)):
+        raise ConfigError(f"node type {type_name!r} ({cls.__module__}.{cls.__qualname__}) "
+                          "has no Config model of its parameters")
+    NODE_TYPES[type_name] = cls
+    return cls
+
+
+def node_types() -> dict[str, type[Node]]:
+    """Every known node type by name (:func:`type_names`), each imported."""
+    return {type_name: node_class(type_name) for type_name in type_names()}
 
 
 def build(entry: NodeEntry, context: RunContext) -> Node:

@@ -31,7 +31,6 @@ from dataclasses import dataclass, field
 import can
 import numpy as np
 import pydantic
-from scipy.special import ndtri
 
 from ..config import StrictConfig
 
@@ -129,4 +128,6 @@ class ImpairedLink:
 
 def _normal(u: float) -> float:
     """A standard normal quantile of a uniform draw (keeps one draw per frame for the delay)."""
+    from scipy.special import ndtri  # imported by a link with jitter only, not by every run
+
     return float(ndtri(min(max(u, 1e-12), 1 - 1e-12)))

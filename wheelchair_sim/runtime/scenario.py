@@ -18,7 +18,8 @@ A scenario (YAML, under ``configs/scenarios/``) reads::
       - {sender: joystick, message: JOYSTICK, loss: 0.05, latency: 0.02, jitter: 0.005}
 
 Node types are chosen by name (``wheelchair_sim.nodes.registry``). A scenario is validated
-once, by the model :func:`scenario_model` makes from the registry: a node entry is a union
+once, by the model :func:`scenario_model` makes from the registry for the types the document
+names (:func:`named_types`: only those are imported): a node entry is a union
 discriminated by ``type`` whose members' ``params`` are their node type's ``Config``, so
 pydantic itself reports a bad value anywhere with its path (``scenario.yaml:
 nodes.2.params.horizon: ...``), and an unknown type with the known ones, before anything
@@ -98,7 +99,7 @@ class NodeEntryOfUnknownType(NodeEntry):
     def _known(cls, value: str) -> str:
         raise pydantic_core.PydanticCustomError(
             "unknown_node_type", "unknown node type {type}; known: {known}",
-            {"type": repr(value), "known": ", ".join(sorted(registry.node_types()))})
+            {"type": repr(value), "known": ", ".join(registry.type_names())})
 
 
 _UNKNOWN_TYPE = "<unknown node type>"
@@ -155,11 +156,23 @@ class Scenario(StrictConfig):
         raise KeyError(name)
 
 
-def scenario_model() -> type[Scenario]:
-    """The model of a scenario file with the node types registered now: a node entry is a
-    union discriminated by ``type``, each member's ``params`` its node type's ``Config``, so
-    that a bad parameter is reported at its own path (``nodes.2.params.horizon``)."""
-    return _scenario_model(tuple(registry.node_types().items()))
+def scenario_model(type_names: tuple[str, ...] | None = None) -> type[Scenario]:
+    """The model of a scenario file whose nodes are of ``type_names`` (None: every node type
+    registered now): a node entry is a union discriminated by ``type``, each member's
+    ``params`` its node type's ``Config``, so that a bad parameter is reported at its own path
+    (``nodes.2.params.horizon``); any other type is refused, naming every known one. Only the
+    types named are imported (see :func:`named_types`)."""
+    names = registry.type_names() if type_names is None else sorted(set(type_names))
+    return _scenario_model(tuple((name, registry.node_class(name)) for name in names))
+
+
+def named_types(data: Any) -> tuple[str, ...]:
+    """The known node types a scenario document's ``nodes`` name: what its model needs."""
+    nodes = data.get("nodes") if isinstance(data, dict) else None
+    if not isinstance(nodes, (list, tuple)):
+        return ()
+    named = {node.get("type") for node in nodes if isinstance(node, dict)}
+    return tuple(sorted(name for name in named if isinstance(name, str) and registry.is_known(name)))
 
 
 @functools.lru_cache(maxsize=8)
@@ -187,7 +200,7 @@ def node_entry(type_name: str, name: str, node_id: int, params: dict[str, Any] |
     without a scenario file: tests, benchmarks)."""
     data = {"duration": 1, "nodes": [{"name": name, "type": type_name, "node_id": node_id,
                                       "params": params or {}}]}
-    return config.validate(scenario_model(), data, source).nodes[0]
+    return config.validate(scenario_model(named_types(data)), data, source).nodes[0]
 
 
 class LoadedScenario:
@@ -310,7 +323,8 @@ def load_scenario(name_or_path: str | Path, settings: tuple[str, ...] = (),
     data = config.read(path)
     if (overrides or settings) and isinstance(data, dict):
         data = apply_settings({**data, **overrides}, settings)
-    return LoadedScenario(config.validate(scenario_model(), data, str(path)), str(path), path.parent)
+    return LoadedScenario(config.validate(scenario_model(named_types(data)), data, str(path)),
+                          str(path), path.parent)
 
 
 def apply_settings(data: dict[str, Any], settings: tuple[str, ...]) -> dict[str, Any]:
@@ -363,4 +377,4 @@ def apply_settings(data: dict[str, Any], settings: tuple[str, ...]) -> dict[str,
 
 def scenario_from_data(data: dict[str, Any], source: str = "<scenario>") -> LoadedScenario:
     """A scenario given as plain data (what a scenario file holds), validated once."""
-    return LoadedScenario(config.validate(scenario_model(), data, source), source)
+    return LoadedScenario(config.validate(scenario_model(named_types(data)), data, source), source)
