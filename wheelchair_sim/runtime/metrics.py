@@ -31,14 +31,18 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..nodes.navigation_node import NavigationNode, Trace
 from ..nodes.plant_node import PlantNode, TruthSample
 from .lockstep import RunResult
+
+if TYPE_CHECKING:  # imported by a run whose scenario has a navigation node (see _navigation)
+    from ..nodes.navigation_node import NavigationNode, Trace
 
 GOAL_TOLERANCE = 0.3  # m
 
@@ -176,7 +180,7 @@ def measure(result: RunResult) -> RunMetrics:
         return RunMetrics(result.duration, note="no plant in this run: nothing to measure")
     samples = plant.truth
     truth = np.array([(s.truth.time, s.truth.x, s.truth.y) for s in samples])  # t, x, y
-    navigation = _first(result, NavigationNode)
+    navigation = _navigation(result)
     if navigation is None:
         return RunMetrics(round(result.duration, 3), chair_path(samples, truth), contact(samples))
     return RunMetrics(round(result.duration, 3), chair_path(samples, truth), contact(samples),
@@ -228,6 +232,13 @@ def deviations(trace: Sequence[Trace], truth: np.ndarray) -> Deviations:
 
 def _first(result: RunResult, cls):
     return next((node for node in result.nodes.values() if isinstance(node, cls)), None)
+
+
+def _navigation(result: RunResult) -> NavigationNode | None:
+    """The run's navigation controller; none without its module imported, since a run imports
+    a node type only when its scenario names it (and the planner's scipy is not small)."""
+    module = sys.modules.get("wheelchair_sim.nodes.navigation_node")
+    return None if module is None else _first(result, module.NavigationNode)
 
 
 def _finite(value: float, digits: int = 4) -> float | None:
