@@ -114,6 +114,9 @@ class Imu:
         self.rate_hz = rate_hz
         self._gyro_sigma = config.gyro_sigma(rate_hz)
         self._accel_sigma = config.accel_sigma(rate_hz)
+        walk = math.sqrt(1.0 / rate_hz)  # √s between samples: a bias walk's step per normal draw
+        self._gyro_walk = config.gyro_bias_walk * walk
+        self._accel_walk = config.accel_bias_walk * walk
         self._rng = rng
         self._gyro_bias = config.gyro_bias
         self._accel_bias = [config.accel_bias, config.accel_bias]
@@ -133,16 +136,17 @@ class Imu:
         """The reading due now: the mean since the last sample, with bias, noise and LSB."""
         c = self.config
         steps = max(self._steps, 1)
-        yaw_rate, forward, lateral = (total / steps for total in self._sums)
+        sums = self._sums
+        yaw_rate, forward, lateral = sums[0] / steps, sums[1] / steps, sums[2] / steps
         self._sums = [0.0, 0.0, 0.0]
         self._steps = 0
         if not self._normals:
             self._normals = self._rng.standard_normal((self._BLOCK, 6)).tolist()[::-1]
         n_gyro, n_fwd, n_lat, w_gyro, w_fwd, w_lat = self._normals.pop()
-        walk = math.sqrt(1.0 / self.rate_hz)
-        self._gyro_bias += c.gyro_bias_walk * walk * w_gyro
-        self._accel_bias[0] += c.accel_bias_walk * walk * w_fwd
-        self._accel_bias[1] += c.accel_bias_walk * walk * w_lat
+        accel_walk = self._accel_walk
+        self._gyro_bias += self._gyro_walk * w_gyro
+        self._accel_bias[0] += accel_walk * w_fwd
+        self._accel_bias[1] += accel_walk * w_lat
         return ImuSample(
             time=time,
             yaw_rate=quantise(yaw_rate + self._gyro_bias + self._gyro_sigma * n_gyro,

@@ -45,6 +45,18 @@ from .urdf import joint_indices, link_names, load_chair, read_drive_geometry
 from .world import Box, Cylinder, Mover, Wall, World
 
 GRAVITY = 9.81
+#: m; how much nearer than its bounding box an obstacle is taken to be, so that pybullet's
+#: closest-point tolerance (well under a micrometre at these distances) can never leave out
+#: a nearer one (:meth:`Plant.min_clearance`)
+_BOX_SLACK = 1e-3
+
+
+def _box_gap(low, high, box) -> float:
+    """The distance between the box ``low``–``high`` and ``box`` (an AABB: its lower and
+    upper corners), m; 0 where they overlap."""
+    other_low, other_high = box
+    return math.sqrt(sum(max(0.0, other_low[axis] - high[axis], low[axis] - other_high[axis]) ** 2
+                         for axis in range(3)))
 
 
 class PlantConfig(StrictConfig):
@@ -172,6 +184,12 @@ class Plant:
         self._joints = joint_indices(self.chair, c)
         self._link_names = link_names(self.chair, c)
         self._drive = [self._joints[name] for name in DRIVE_JOINTS]
+        # the links that can touch anything, whose boxes bound the chair (min_clearance)
+        self._solid_links = [link for link in self._link_names
+                             if pb.getCollisionShapeData(self.chair, link, physicsClientId=c)]
+        moving = {body for body, _ in self._movers}
+        self._still_boxes = {body: pb.getAABB(body, physicsClientId=c)
+                             for body in self.obstacles if body not in moving}
         passive = [self._joints[name] for name in (*CASTER_SWIVEL_JOINTS, *CASTER_WHEEL_JOINTS)]
         pb.setJointMotorControlArray(self.chair, passive, pb.VELOCITY_CONTROL,
                                      targetVelocities=[0.0] * len(passive),
@@ -264,7 +282,7 @@ class Plant:
             self._apply_motors()
             pb.stepSimulation(physicsClientId=self._client)
         self._encoder_zero = self._wheel_angles()
-        self._velocity = self._base_velocity()
+        self._base = self._read_base()
 
     # -- commanding and stepping -----------------------------------------------------------
 
@@ -308,27 +326,41 @@ class Plant:
         return self.steps * self.dt
 
     def step(self, count: int = 1) -> None:
-        """Advance the physics by ``count`` fixed steps."""
-        c = self._client
-        imu = self.imu
+        """Advance the physics by ``count`` fixed steps.
+
+        After each step the base's state is read once (:meth:`_read_base`): the IMU
+        integrates it, and :attr:`truth` and the range sensors read it until the next step."""
+        c, chair, dt, imu = self._client, self.chair, self.dt, self.imu
+        step_simulation, base_pose = pb.stepSimulation, pb.getBasePositionAndOrientation
+        base_velocity, rotation = pb.getBaseVelocity, pb.getMatrixFromQuaternion
         for _ in range(count):
             self._apply_motors()
-            pb.stepSimulation(physicsClientId=c)
+            step_simulation(physicsClientId=c)
             self.steps += 1
             if self._movers:
                 self._move_movers()
-            _, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=c)
-            velocity, rate = pb.getBaseVelocity(self.chair, physicsClientId=c)
-            r = pb.getMatrixFromQuaternion(orientation)  # row-major world-from-body rotation
-            previous, self._velocity = self._velocity, velocity
-            ax = (velocity[0] - previous[0]) / self.dt
-            ay = (velocity[1] - previous[1]) / self.dt
-            az = (velocity[2] - previous[2]) / self.dt + GRAVITY
+            position, orientation = base_pose(chair, physicsClientId=c)
+            velocity, rate = base_velocity(chair, physicsClientId=c)
+            r = rotation(orientation)  # row-major world-from-body rotation
+            previous = self._base[2]
+            self._base = (position, orientation, velocity, rate, r)
+            ax = (velocity[0] - previous[0]) / dt
+            ay = (velocity[1] - previous[1]) / dt
+            az = (velocity[2] - previous[2]) / dt + GRAVITY
             imu.accumulate(
                 r[2] * rate[0] + r[5] * rate[1] + r[8] * rate[2],
                 r[0] * ax + r[3] * ay + r[6] * az,
                 r[1] * ax + r[4] * ay + r[7] * az,
             )
+
+    def _read_base(self) -> tuple:
+        """The base's state now: position and orientation (quaternion) in the world frame,
+        linear and angular velocity in the world frame, and the rotation matrix (row-major,
+        world from body)."""
+        c = self._client
+        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=c)
+        velocity, rate = pb.getBaseVelocity(self.chair, physicsClientId=c)
+        return position, orientation, velocity, rate, pb.getMatrixFromQuaternion(orientation)
 
     def _move_movers(self) -> None:
         time = self.time
@@ -338,7 +370,8 @@ class Plant:
                                                physicsClientId=self._client)
 
     def _apply_motors(self) -> None:
-        targets = tuple(motor.advance(self.dt) for motor in self.motors)
+        left, right = self.motors
+        targets = (left.advance(self.dt), right.advance(self.dt))
         if targets != self._applied:
             self._applied = targets
             torque = [motor.torque_limit for motor in self.motors]
@@ -351,9 +384,6 @@ class Plant:
     def _wheel_angles(self) -> tuple[float, float]:
         states = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
         return states[0][0], states[1][0]
-
-    def _base_velocity(self) -> tuple[float, float, float]:
-        return pb.getBaseVelocity(self.chair, physicsClientId=self._client)[0]
 
     def wheel_angles(self) -> tuple[float, float]:
         """True wheel angles since power-on (rad, forward positive)."""
@@ -374,9 +404,11 @@ class Plant:
         step before it (which would make its intervals 8.3 and 12.5 ms instead of 10)."""
         ticks = self.config.encoder.ticks_per_rev
         ahead = min(at - self.time, self.dt) if at is not None and at > self.time else 0.0
-        states = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
-        return tuple(encoder_ticks(state[0] - zero + state[1] * ahead, ticks)
-                     for state, zero in zip(states, self._encoder_zero))
+        (left, left_speed, *_), (right, right_speed, *_) = pb.getJointStates(
+            self.chair, self._drive, physicsClientId=self._client)
+        left_zero, right_zero = self._encoder_zero
+        return (encoder_ticks(left - left_zero + left_speed * ahead, ticks),
+                encoder_ticks(right - right_zero + right_speed * ahead, ticks))
 
     def imu_sample(self) -> ImuSample:
         """The IMU reading: the mean over the steps since the last call, with noise and bias."""
@@ -384,11 +416,9 @@ class Plant:
 
     @property
     def truth(self) -> GroundTruth:
-        """Ground-truth pose and velocity of ``base_link`` (for metrics, never for the bus)."""
-        c = self._client
-        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=c)
-        velocity, rate = pb.getBaseVelocity(self.chair, physicsClientId=c)
-        r = pb.getMatrixFromQuaternion(orientation)
+        """Ground-truth pose and velocity of ``base_link`` after the last step (for metrics,
+        never for the bus)."""
+        position, _, velocity, rate, r = self._base
         return GroundTruth(
             time=self.time, x=position[0], y=position[1],
             theta=math.atan2(r[3], r[0]),
@@ -405,7 +435,7 @@ class Plant:
         if not self._sonar_casters:
             raise RuntimeError("the plant has no sonar ring (PlantConfig.range_sensors.sonar)")
         indices = self.sonar_groups[group]
-        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=self._client)
+        position, orientation, *_ = self._base
         true = self._sonar_casters[group].cast(position, orientation)
         readings = self._sonar_noise.apply(true, np.asarray(indices))
         return RangeScan(self.time, indices, tuple(float(r) for r in readings))
@@ -414,7 +444,7 @@ class Plant:
         """Sweep the lidar now: every beam's reading, right to left."""
         if self._lidar_caster is None:
             raise RuntimeError("the plant has no lidar (PlantConfig.range_sensors.lidar)")
-        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=self._client)
+        position, orientation, *_ = self._base
         readings = self._lidar_noise.apply(self._lidar_caster.cast(position, orientation))
         return RangeScan(self.time, tuple(range(len(readings))), tuple(float(r) for r in readings))
 
@@ -450,8 +480,33 @@ class Plant:
         return result
 
     def min_clearance(self) -> float:
-        """Distance to the nearest obstacle, metres (``inf`` with none in range)."""
-        return min(self.clearances().values(), default=math.inf)
+        """Distance to the nearest obstacle, metres (``inf`` with none in range): the least
+        of :meth:`clearances`, found by asking pybullet about the obstacles nearest first.
+
+        The gap between an obstacle's bounding box and the chair's (pybullet's AABBs, which
+        hold each shape and its collision margin) is never more than their distance, so once
+        an obstacle's box is farther off than the nearest distance found (or the clearance
+        range), by more than :data:`_BOX_SLACK`, neither it nor any beyond it can be nearer:
+        the same figure as the least of every obstacle's, for fewer closest-point queries."""
+        c, chair, reach = self._client, self.chair, self.config.clearance_range
+        boxes = [pb.getAABB(chair, link, physicsClientId=c) for link in self._solid_links]
+        low = [min(box[0][axis] for box in boxes) for axis in range(3)]
+        high = [max(box[1][axis] for box in boxes) for axis in range(3)]
+        gaps = sorted((_box_gap(low, high, box), body) for body, box in self._obstacle_boxes())
+        nearest = math.inf
+        for gap, body in gaps:
+            if gap > min(nearest, reach) + _BOX_SLACK:
+                break
+            for point in pb.getClosestPoints(chair, body, reach, physicsClientId=c):
+                nearest = min(nearest, point[8])
+        return nearest
+
+    def _obstacle_boxes(self):
+        """(body, AABB) of every obstacle now: the still ones' from the build, the movers'
+        where they are."""
+        yield from self._still_boxes.items()
+        for body, _ in self._movers:
+            yield body, pb.getAABB(body, physicsClientId=self._client)
 
     # -- lifetime ----------------------------------------------------------------------------
 
