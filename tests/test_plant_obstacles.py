@@ -1,9 +1,11 @@
 """Obstacles: the chair's clearance to them shrinks as it nears, and touching one is reported."""
 import math
 
+import numpy as np
 import pytest
 
-from wheelchair_sim.plant.world import World
+from wheelchair_sim.plant.world import World, load_world
+from wheelchair_sim.resources import config_path
 
 
 def world_with(*obstacles):
@@ -56,3 +58,16 @@ def test_the_chair_starts_where_the_world_says(make_plant):
     world = World.model_validate({"start": {"x": 1.5, "y": -2.0, "theta": math.pi / 2}})
     truth = make_plant(world).truth
     assert (truth.x, truth.y, truth.theta) == pytest.approx((1.5, -2.0, math.pi / 2), abs=2e-3)
+
+
+@pytest.mark.parametrize("world_name", ["demo", "dining_room", "person_crossing"])
+def test_the_least_clearance_is_every_obstacles_least_wherever_the_chair_goes(make_plant, world_name):
+    """min_clearance asks about the nearest obstacles first and stops where none can be nearer:
+    its figure is the least of every obstacle's, exactly, moving people included."""
+    plant = make_plant(load_world(config_path(f"worlds/{world_name}.yaml")))
+    rng = np.random.default_rng(7)
+    for k in range(120):
+        if k % 20 == 0:
+            plant.set_wheel_speeds(*rng.uniform(-6.0, 8.0, 2))
+        plant.step(12)
+        assert plant.min_clearance() == min(plant.clearances().values(), default=math.inf)
