@@ -51,12 +51,14 @@ GRAVITY = 9.81
 _BOX_SLACK = 1e-3
 
 
-def _box_gap(low, high, box) -> float:
-    """The distance between the box ``low``–``high`` and ``box`` (an AABB: its lower and
-    upper corners), m; 0 where they overlap."""
+def _squared_gap(low, high, box) -> float:
+    """The squared distance between the box ``low``–``high`` and ``box`` (an AABB: its lower
+    and upper corners), m²; 0 where they overlap."""
     other_low, other_high = box
-    return math.sqrt(sum(max(0.0, other_low[axis] - high[axis], low[axis] - other_high[axis]) ** 2
-                         for axis in range(3)))
+    dx = max(0.0, other_low[0] - high[0], low[0] - other_high[0])
+    dy = max(0.0, other_low[1] - high[1], low[1] - other_high[1])
+    dz = max(0.0, other_low[2] - high[2], low[2] - other_high[2])
+    return dx * dx + dy * dy + dz * dz
 
 
 class PlantConfig(StrictConfig):
@@ -404,11 +406,10 @@ class Plant:
         step before it (which would make its intervals 8.3 and 12.5 ms instead of 10)."""
         ticks = self.config.encoder.ticks_per_rev
         ahead = min(at - self.time, self.dt) if at is not None and at > self.time else 0.0
-        (left, left_speed, *_), (right, right_speed, *_) = pb.getJointStates(
-            self.chair, self._drive, physicsClientId=self._client)
-        left_zero, right_zero = self._encoder_zero
-        return (encoder_ticks(left - left_zero + left_speed * ahead, ticks),
-                encoder_ticks(right - right_zero + right_speed * ahead, ticks))
+        left, right = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
+        left_zero, right_zero = self._encoder_zero  # each state: angle (rad), speed (rad/s), …
+        return (encoder_ticks(left[0] - left_zero + left[1] * ahead, ticks),
+                encoder_ticks(right[0] - right_zero + right[1] * ahead, ticks))
 
     def imu_sample(self) -> ImuSample:
         """The IMU reading: the mean over the steps since the last call, with noise and bias."""
@@ -483,30 +484,29 @@ class Plant:
         """Distance to the nearest obstacle, metres (``inf`` with none in range): the least
         of :meth:`clearances`, found by asking pybullet about the obstacles nearest first.
 
-        The gap between an obstacle's bounding box and the chair's (pybullet's AABBs, which
-        hold each shape and its collision margin) is never more than their distance, so once
-        an obstacle's box is farther off than the nearest distance found (or the clearance
-        range), by more than :data:`_BOX_SLACK`, neither it nor any beyond it can be nearer:
-        the same figure as the least of every obstacle's, for fewer closest-point queries."""
+        Where an obstacle's bounding box and the chair's (pybullet's AABBs, which hold each
+        shape and its collision margin) are apart, their gap is never more than the
+        obstacle's distance; so once a box is farther off than the nearest distance found
+        (or the clearance range), by more than :data:`_BOX_SLACK`, neither it nor any beyond
+        it can be nearer. Obstacles whose boxes overlap the chair's are always asked (they may
+        be interpenetrating it). The same figure as the least of every obstacle's, for fewer
+        closest-point queries."""
         c, chair, reach = self._client, self.chair, self.config.clearance_range
-        boxes = [pb.getAABB(chair, link, physicsClientId=c) for link in self._solid_links]
-        low = [min(box[0][axis] for box in boxes) for axis in range(3)]
-        high = [max(box[1][axis] for box in boxes) for axis in range(3)]
-        gaps = sorted((_box_gap(low, high, box), body) for body, box in self._obstacle_boxes())
+        lows, highs = zip(*(pb.getAABB(chair, link, physicsClientId=c) for link in self._solid_links))
+        low, high = tuple(map(min, zip(*lows))), tuple(map(max, zip(*highs)))
+        still = self._still_boxes
+        movers = [(body, pb.getAABB(body, physicsClientId=c)) for body, _ in self._movers]
+        gaps = sorted((_squared_gap(low, high, box), body)
+                      for body, box in (*still.items(), *movers))
         nearest = math.inf
-        for gap, body in gaps:
-            if gap > min(nearest, reach) + _BOX_SLACK:
+        for squared_gap, body in gaps:
+            beyond = min(nearest, reach) + _BOX_SLACK
+            if squared_gap > 0.0 and (beyond <= 0.0 or squared_gap > beyond * beyond):
                 break
             for point in pb.getClosestPoints(chair, body, reach, physicsClientId=c):
-                nearest = min(nearest, point[8])
+                if point[8] < nearest:
+                    nearest = point[8]
         return nearest
-
-    def _obstacle_boxes(self):
-        """(body, AABB) of every obstacle now: the still ones' from the build, the movers'
-        where they are."""
-        yield from self._still_boxes.items()
-        for body, _ in self._movers:
-            yield body, pb.getAABB(body, physicsClientId=self._client)
 
     # -- lifetime ----------------------------------------------------------------------------
 
