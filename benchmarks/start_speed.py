@@ -6,8 +6,10 @@ the first ``Plant.step`` (the run's time zero, after the nodes are built and the
 settled); the time is read on the monotonic clock the parent shares with it. The node process
 is ``python -m wheelchair_sim.runtime.node_process --help``: what every node that ``launch``
 starts pays for its imports before it parses its arguments. The baseline is ``python -c pass``.
-Medians of the rounds, and their spread, since the machines here are noisy; the disk cache is
-warmed by one unmeasured round of each.
+Medians of the rounds, and their spread, since the machines here are noisy; the disk cache and
+the bytecode cache are warmed by one unmeasured round of each (bytecode is cached as an
+installed package has it, even where ``PYTHONDONTWRITEBYTECODE`` is set, in a folder of the
+benchmark's own so that the source tree stays clean).
 
     python benchmarks/start_speed.py [--rounds K] [--scenario NAME ...]
 
@@ -17,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -40,19 +43,27 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
-def _started(argv: list[str]) -> float:
+def _environment(cache: str) -> dict[str, str]:
+    """This process's environment, with bytecode cached under ``cache``."""
+    environment = {name: value for name, value in os.environ.items()
+                   if name != "PYTHONDONTWRITEBYTECODE"}
+    return {**environment, "PYTHONPYCACHEPREFIX": cache}
+
+
+def _started(argv: list[str], environment: dict[str, str]) -> float:
     """Seconds from starting ``argv`` to its end."""
     start = time.perf_counter()
-    subprocess.run(argv, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    subprocess.run(argv, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   env=environment)
     return time.perf_counter() - start
 
 
-def _first_step(scenario: str, out: str) -> tuple[float, int, str]:
+def _first_step(scenario: str, out: str, environment: dict[str, str]) -> tuple[float, int, str]:
     """Seconds from starting a run of ``scenario`` to its first physics step, the modules
     imported by then, and which of the heavy ones."""
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-c", CHILD, "run", scenario, "--out", out, "--quiet"],
-                          check=True, capture_output=True, text=True)
+                          check=True, capture_output=True, text=True, env=environment)
     line = next(line for line in done.stdout.splitlines() if line.startswith("FIRST_STEP"))
     _, at, modules, heavy = line.split()
     return float(at) - start, int(modules), heavy
@@ -75,19 +86,20 @@ def main() -> None:
     node = [sys.executable, "-m", "wheelchair_sim.runtime.node_process", "--help"]
 
     figures: dict[str, object] = {"rounds": args.rounds}
-    with tempfile.TemporaryDirectory() as out:
-        _started(bare), _started(node)  # warm the disk cache
+    with tempfile.TemporaryDirectory() as out, tempfile.TemporaryDirectory() as cache:
+        environment = _environment(cache)
+        _started(bare, environment), _started(node, environment)  # warm the disk cache
         for scenario in scenarios:
-            _first_step(scenario, out)
-        python = [_started(bare) for _ in range(args.rounds)]
+            _first_step(scenario, out, environment)
+        python = [_started(bare, environment) for _ in range(args.rounds)]
         figures["python_start_s"] = _spread(python)
         print(f"bare interpreter start: {figures['python_start_s']['median']:.3f} s")
-        process = [_started(node) for _ in range(args.rounds)]
+        process = [_started(node, environment) for _ in range(args.rounds)]
         figures["node_process_start_s"] = _spread(process)
         print(f"node process --help:    {figures['node_process_start_s']['median']:.3f} s "
               f"({min(process):.3f}–{max(process):.3f})")
         for scenario in scenarios:
-            rounds = [_first_step(scenario, out) for _ in range(args.rounds)]
+            rounds = [_first_step(scenario, out, environment) for _ in range(args.rounds)]
             times = [seconds for seconds, _, _ in rounds]
             figures[f"{scenario}_first_step_s"] = _spread(times)
             figures[f"{scenario}_modules"] = rounds[-1][1]

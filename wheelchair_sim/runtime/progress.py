@@ -13,8 +13,6 @@ import sys
 import time
 from typing import TextIO
 
-from tqdm import tqdm
-
 UPDATE_INTERVAL = 0.5  # s of wall time between updates of the line in a terminal
 LINE_INTERVAL = 10.0  # s of wall time between lines when stderr is not a terminal
 
@@ -44,6 +42,8 @@ class RunProgress:
     """
 
     def __init__(self, name: str, until: float, stream: TextIO | None = None) -> None:
+        from tqdm import tqdm  # imported by a run that shows its progress only (not --quiet)
+
         stream = sys.stderr if stream is None else stream
         terminal = stream.isatty()
         self.interval = UPDATE_INTERVAL if terminal else LINE_INTERVAL
