@@ -5,7 +5,9 @@ Each round starts a fresh interpreter that runs ``wheelchair-sim run SCENARIO`` 
 the first ``Plant.step`` (the run's time zero, after the nodes are built and the chair has
 settled); the time is read on the monotonic clock the parent shares with it. The node process
 is ``python -m wheelchair_sim.runtime.node_process --help``: what every node that ``launch``
-starts pays for its imports before it parses its arguments. The baseline is ``python -c pass``.
+starts pays for its imports before it parses its arguments, and the same with the paper
+scenario read (what each node process of ``launch paper_obstacle`` pays before it builds its
+node: the scenario's node types, not the estimator's filter). The baseline is ``python -c pass``.
 Medians of the rounds, and their spread, since the machines here are noisy; the disk cache and
 the bytecode cache are warmed by one unmeasured round of each (bytecode is cached as an
 installed package has it, even where ``PYTHONDONTWRITEBYTECODE`` is set, in a folder of the
@@ -84,6 +86,9 @@ def main() -> None:
     scenarios = args.scenario or ["paper_obstacle", "joystick_drive"]
     bare = [sys.executable, "-c", "pass"]
     node = [sys.executable, "-m", "wheelchair_sim.runtime.node_process", "--help"]
+    node_reading = [sys.executable, "-c", "import wheelchair_sim.runtime.node_process\n"
+                    "from wheelchair_sim.runtime.scenario import load_scenario\n"
+                    "load_scenario('paper_obstacle')"]
 
     figures: dict[str, object] = {"rounds": args.rounds}
     with tempfile.TemporaryDirectory() as out, tempfile.TemporaryDirectory() as cache:
@@ -98,6 +103,11 @@ def main() -> None:
         figures["node_process_start_s"] = _spread(process)
         print(f"node process --help:    {figures['node_process_start_s']['median']:.3f} s "
               f"({min(process):.3f}–{max(process):.3f})")
+        reading = [_started(node_reading, environment) for _ in range(args.rounds)]
+        figures["node_process_paper_scenario_s"] = _spread(reading)
+        print(f"node process, paper scenario read: "
+              f"{figures['node_process_paper_scenario_s']['median']:.3f} s "
+              f"({min(reading):.3f}–{max(reading):.3f})")
         for scenario in scenarios:
             rounds = [_first_step(scenario, out, environment) for _ in range(args.rounds)]
             times = [seconds for seconds, _, _ in rounds]

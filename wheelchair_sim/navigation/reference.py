@@ -29,7 +29,6 @@ stage ``ΔT`` apart. Here:
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline, make_interp_spline
 
 # Sub-intervals of the arc-length table per way-point interval, and Gauss points per sub-interval.
 _TABLE_DENSITY = 64
@@ -63,6 +62,10 @@ class ReferencePath:
     """
 
     def __init__(self, waypoints, start_heading: float | None = None, end_heading: float | None = None):
+        # scipy.interpolate (with scipy.optimize, a good part of a second to import) comes with
+        # the first path, not with every process that reads a scenario naming a navigation node
+        from scipy.interpolate import CubicHermiteSpline, make_interp_spline
+
         points = _finite("waypoints", waypoints)
         if points.ndim != 2 or points.shape[1] not in (2, 3) or points.shape[0] < 2:
             raise ValueError(f"waypoints must have shape (N, 2) or (N, 3) with N >= 2, got {points.shape}")
