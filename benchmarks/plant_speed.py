@@ -4,7 +4,9 @@ Both run the same URDF in the same world (the demo hallway) in this process, the
 on the spot: the plant through ``Plant.step`` with encoder and IMU reads at 100 Hz and a
 clearance query at 20 Hz, as a plant node would; the baseline as bare ``stepSimulation`` calls
 on an identical scene with the motors set once. Rounds alternate between the two and the
-median of each is reported, since the machines here are noisy.
+median of each is reported, since the machines here are noisy. One more timed round gives
+each part's cost per call as it runs between physics steps (``per_call_us``: ``Plant.step``,
+the encoder and IMU reads, the clearance query; the bare step for comparison).
 
     python benchmarks/plant_speed.py [--steps N] [--rounds K]
 
@@ -40,6 +42,29 @@ def plant_loop(plant: Plant, steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
+def per_call(plant: Plant, bare: Plant, steps: int) -> dict[str, float]:
+    """Mean µs per call of each part of :func:`plant_loop`, timed one by one in the loop."""
+    sensor_every = round(plant.config.physics_rate_hz / 100)
+    clearance_every = round(plant.config.physics_rate_hz / 20)
+    clock = time.perf_counter
+    totals = {"plant_step": 0.0, "encoder_ticks": 0.0, "imu_sample": 0.0, "min_clearance": 0.0}
+    calls = dict.fromkeys(totals, 0)
+    for step in range(1, steps + 1):
+        parts = [("plant_step", plant.step)]
+        if step % sensor_every == 0:
+            parts += [("encoder_ticks", plant.encoder_ticks), ("imu_sample", plant.imu_sample)]
+        if step % clearance_every == 0:
+            parts.append(("min_clearance", plant.min_clearance))
+        for name, part in parts:
+            start = clock()
+            part()
+            totals[name] += clock() - start
+            calls[name] += 1
+    figures = {name: round(totals[name] / calls[name] * 1e6, 2) for name in totals if calls[name]}
+    figures["bare_step"] = round(1e6 / bare_loop(bare, steps), 2)
+    return figures
+
+
 def bare_loop(plant: Plant, steps: int) -> float:
     client = plant.client
     step_simulation = pb.stepSimulation
@@ -68,6 +93,7 @@ def main() -> None:
         for _ in range(args.rounds):
             plant_rates.append(plant_loop(ours, args.steps))
             bare_rates.append(bare_loop(bare, args.steps))
+        parts = per_call(ours, bare, args.steps)
     plant_rate, bare_rate = statistics.median(plant_rates), statistics.median(bare_rates)
     ratios = [p / b for p, b in zip(plant_rates, bare_rates)]
     figures = {
@@ -77,6 +103,7 @@ def main() -> None:
         "ratio_min": round(min(ratios), 3),
         "ratio_max": round(max(ratios), 3),
         "real_time_factor_plant": round(plant_rate / 240, 1),
+        "per_call_us": parts,
         "steps_per_round": args.steps,
         "rounds": args.rounds,
     }
@@ -84,6 +111,7 @@ def main() -> None:
     print(f"bare pybullet loop: {bare_rate:,.0f} steps/s")
     print(f"ratio plant/bare:   {figures['ratio_plant_to_bare']:.3f} "
           f"(rounds from {figures['ratio_min']:.3f} to {figures['ratio_max']:.3f})")
+    print("per call between steps (µs): " + ", ".join(f"{name} {us:.1f}" for name, us in parts.items()))
     print(json.dumps(figures))
 
 
