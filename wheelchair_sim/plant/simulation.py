@@ -45,6 +45,20 @@ from .urdf import joint_indices, link_names, load_chair, read_drive_geometry
 from .world import Box, Cylinder, Mover, Wall, World
 
 GRAVITY = 9.81
+#: m; how much nearer than its bounding box an obstacle is taken to be, so that pybullet's
+#: closest-point tolerance (well under a micrometre at these distances) can never leave out
+#: a nearer one (:meth:`Plant.min_clearance`)
+_BOX_SLACK = 1e-3
+
+
+def _squared_gap(low, high, box) -> float:
+    """The squared distance between the box ``low``–``high`` and ``box`` (an AABB: its lower
+    and upper corners), m²; 0 where they overlap."""
+    other_low, other_high = box
+    dx = max(0.0, other_low[0] - high[0], low[0] - other_high[0])
+    dy = max(0.0, other_low[1] - high[1], low[1] - other_high[1])
+    dz = max(0.0, other_low[2] - high[2], low[2] - other_high[2])
+    return dx * dx + dy * dy + dz * dz
 
 
 class PlantConfig(StrictConfig):
@@ -172,6 +186,12 @@ class Plant:
         self._joints = joint_indices(self.chair, c)
         self._link_names = link_names(self.chair, c)
         self._drive = [self._joints[name] for name in DRIVE_JOINTS]
+        # the links that can touch anything, whose boxes bound the chair (min_clearance)
+        self._solid_links = [link for link in self._link_names
+                             if pb.getCollisionShapeData(self.chair, link, physicsClientId=c)]
+        moving = {body for body, _ in self._movers}
+        self._still_boxes = {body: pb.getAABB(body, physicsClientId=c)
+                             for body in self.obstacles if body not in moving}
         passive = [self._joints[name] for name in (*CASTER_SWIVEL_JOINTS, *CASTER_WHEEL_JOINTS)]
         pb.setJointMotorControlArray(self.chair, passive, pb.VELOCITY_CONTROL,
                                      targetVelocities=[0.0] * len(passive),
@@ -264,7 +284,7 @@ class Plant:
             self._apply_motors()
             pb.stepSimulation(physicsClientId=self._client)
         self._encoder_zero = self._wheel_angles()
-        self._velocity = self._base_velocity()
+        self._base = self._read_base()
 
     # -- commanding and stepping -----------------------------------------------------------
 
@@ -308,27 +328,41 @@ class Plant:
         return self.steps * self.dt
 
     def step(self, count: int = 1) -> None:
-        """Advance the physics by ``count`` fixed steps."""
-        c = self._client
-        imu = self.imu
+        """Advance the physics by ``count`` fixed steps.
+
+        After each step the base's state is read once (:meth:`_read_base`): the IMU
+        integrates it, and :attr:`truth` and the range sensors read it until the next step."""
+        c, chair, dt, imu = self._client, self.chair, self.dt, self.imu
+        step_simulation, base_pose = pb.stepSimulation, pb.getBasePositionAndOrientation
+        base_velocity, rotation = pb.getBaseVelocity, pb.getMatrixFromQuaternion
         for _ in range(count):
             self._apply_motors()
-            pb.stepSimulation(physicsClientId=c)
+            step_simulation(physicsClientId=c)
             self.steps += 1
             if self._movers:
                 self._move_movers()
-            _, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=c)
-            velocity, rate = pb.getBaseVelocity(self.chair, physicsClientId=c)
-            r = pb.getMatrixFromQuaternion(orientation)  # row-major world-from-body rotation
-            previous, self._velocity = self._velocity, velocity
-            ax = (velocity[0] - previous[0]) / self.dt
-            ay = (velocity[1] - previous[1]) / self.dt
-            az = (velocity[2] - previous[2]) / self.dt + GRAVITY
+            position, orientation = base_pose(chair, physicsClientId=c)
+            velocity, rate = base_velocity(chair, physicsClientId=c)
+            r = rotation(orientation)  # row-major world-from-body rotation
+            previous = self._base[2]
+            self._base = (position, orientation, velocity, rate, r)
+            ax = (velocity[0] - previous[0]) / dt
+            ay = (velocity[1] - previous[1]) / dt
+            az = (velocity[2] - previous[2]) / dt + GRAVITY
             imu.accumulate(
                 r[2] * rate[0] + r[5] * rate[1] + r[8] * rate[2],
                 r[0] * ax + r[3] * ay + r[6] * az,
                 r[1] * ax + r[4] * ay + r[7] * az,
             )
+
+    def _read_base(self) -> tuple:
+        """The base's state now: position and orientation (quaternion) in the world frame,
+        linear and angular velocity in the world frame, and the rotation matrix (row-major,
+        world from body)."""
+        c = self._client
+        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=c)
+        velocity, rate = pb.getBaseVelocity(self.chair, physicsClientId=c)
+        return position, orientation, velocity, rate, pb.getMatrixFromQuaternion(orientation)
 
     def _move_movers(self) -> None:
         time = self.time
@@ -338,7 +372,8 @@ class Plant:
                                                physicsClientId=self._client)
 
     def _apply_motors(self) -> None:
-        targets = tuple(motor.advance(self.dt) for motor in self.motors)
+        left, right = self.motors
+        targets = (left.advance(self.dt), right.advance(self.dt))
         if targets != self._applied:
             self._applied = targets
             torque = [motor.torque_limit for motor in self.motors]
@@ -351,9 +386,6 @@ class Plant:
     def _wheel_angles(self) -> tuple[float, float]:
         states = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
         return states[0][0], states[1][0]
-
-    def _base_velocity(self) -> tuple[float, float, float]:
-        return pb.getBaseVelocity(self.chair, physicsClientId=self._client)[0]
 
     def wheel_angles(self) -> tuple[float, float]:
         """True wheel angles since power-on (rad, forward positive)."""
@@ -374,9 +406,10 @@ class Plant:
         step before it (which would make its intervals 8.3 and 12.5 ms instead of 10)."""
         ticks = self.config.encoder.ticks_per_rev
         ahead = min(at - self.time, self.dt) if at is not None and at > self.time else 0.0
-        states = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
-        return tuple(encoder_ticks(state[0] - zero + state[1] * ahead, ticks)
-                     for state, zero in zip(states, self._encoder_zero))
+        left, right = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
+        left_zero, right_zero = self._encoder_zero  # each state: angle (rad), speed (rad/s), …
+        return (encoder_ticks(left[0] - left_zero + left[1] * ahead, ticks),
+                encoder_ticks(right[0] - right_zero + right[1] * ahead, ticks))
 
     def imu_sample(self) -> ImuSample:
         """The IMU reading: the mean over the steps since the last call, with noise and bias."""
@@ -384,11 +417,9 @@ class Plant:
 
     @property
     def truth(self) -> GroundTruth:
-        """Ground-truth pose and velocity of ``base_link`` (for metrics, never for the bus)."""
-        c = self._client
-        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=c)
-        velocity, rate = pb.getBaseVelocity(self.chair, physicsClientId=c)
-        r = pb.getMatrixFromQuaternion(orientation)
+        """Ground-truth pose and velocity of ``base_link`` after the last step (for metrics,
+        never for the bus)."""
+        position, _, velocity, rate, r = self._base
         return GroundTruth(
             time=self.time, x=position[0], y=position[1],
             theta=math.atan2(r[3], r[0]),
@@ -405,7 +436,7 @@ class Plant:
         if not self._sonar_casters:
             raise RuntimeError("the plant has no sonar ring (PlantConfig.range_sensors.sonar)")
         indices = self.sonar_groups[group]
-        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=self._client)
+        position, orientation, *_ = self._base
         true = self._sonar_casters[group].cast(position, orientation)
         readings = self._sonar_noise.apply(true, np.asarray(indices))
         return RangeScan(self.time, indices, tuple(float(r) for r in readings))
@@ -414,7 +445,7 @@ class Plant:
         """Sweep the lidar now: every beam's reading, right to left."""
         if self._lidar_caster is None:
             raise RuntimeError("the plant has no lidar (PlantConfig.range_sensors.lidar)")
-        position, orientation = pb.getBasePositionAndOrientation(self.chair, physicsClientId=self._client)
+        position, orientation, *_ = self._base
         readings = self._lidar_noise.apply(self._lidar_caster.cast(position, orientation))
         return RangeScan(self.time, tuple(range(len(readings))), tuple(float(r) for r in readings))
 
@@ -450,8 +481,32 @@ class Plant:
         return result
 
     def min_clearance(self) -> float:
-        """Distance to the nearest obstacle, metres (``inf`` with none in range)."""
-        return min(self.clearances().values(), default=math.inf)
+        """Distance to the nearest obstacle, metres (``inf`` with none in range): the least
+        of :meth:`clearances`, found by asking pybullet about the obstacles nearest first.
+
+        Where an obstacle's bounding box and the chair's (pybullet's AABBs, which hold each
+        shape and its collision margin) are apart, their gap is never more than the
+        obstacle's distance; so once a box is farther off than the nearest distance found
+        (or the clearance range), by more than :data:`_BOX_SLACK`, neither it nor any beyond
+        it can be nearer. Obstacles whose boxes overlap the chair's are always asked (they may
+        be interpenetrating it). The same figure as the least of every obstacle's, for fewer
+        closest-point queries."""
+        c, chair, reach = self._client, self.chair, self.config.clearance_range
+        lows, highs = zip(*(pb.getAABB(chair, link, physicsClientId=c) for link in self._solid_links))
+        low, high = tuple(map(min, zip(*lows))), tuple(map(max, zip(*highs)))
+        still = self._still_boxes
+        movers = [(body, pb.getAABB(body, physicsClientId=c)) for body, _ in self._movers]
+        gaps = sorted((_squared_gap(low, high, box), body)
+                      for body, box in (*still.items(), *movers))
+        nearest = math.inf
+        for squared_gap, body in gaps:
+            beyond = min(nearest, reach) + _BOX_SLACK
+            if squared_gap > 0.0 and (beyond <= 0.0 or squared_gap > beyond * beyond):
+                break
+            for point in pb.getClosestPoints(chair, body, reach, physicsClientId=c):
+                if point[8] < nearest:
+                    nearest = point[8]
+        return nearest
 
     # -- lifetime ----------------------------------------------------------------------------
 
