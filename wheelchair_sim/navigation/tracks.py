@@ -39,9 +39,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pydantic
-from filterpy.common import Q_discrete_white_noise
-from filterpy.kalman import KalmanFilter
-from scipy.optimize import linear_sum_assignment
 
 from ..config import StrictConfig
 
@@ -70,6 +67,15 @@ class TrackerConfig(StrictConfig):
         1.0, description="m/s², the white-noise acceleration of a walking person")
 
 
+def _filterpy():
+    """filterpy's KalmanFilter and Q_discrete_white_noise, imported once a track needs them:
+    filterpy imports scipy.stats, which loading a scenario, or a run that never sees a mover,
+    should not pay for."""
+    from filterpy.common import Q_discrete_white_noise
+    from filterpy.kalman import KalmanFilter
+    return KalmanFilter, Q_discrete_white_noise
+
+
 @dataclass(frozen=True)
 class MovingDisc:
     """A mover at one time: centre ``(x, y)`` (m), velocity ``(vx, vy)`` (m/s), ``radius`` (m),
@@ -93,7 +99,7 @@ class MovingDisc:
 @dataclass
 class Track:
     number: int
-    filter: KalmanFilter
+    filter: "KalmanFilter"  # filterpy.kalman
     time: float  # s of its last update
     radius: float
     hits: int = 1
@@ -222,10 +228,13 @@ class MoverTracker:
             return {}
         predicted = np.array([t.position for t in self.tracks])
         cost = np.hypot(*(np.asarray(centres)[:, None, :] - predicted[None, :, :]).transpose(2, 0, 1))
+        from scipy.optimize import linear_sum_assignment  # with the first tracks: a run without movers never pays for it
+
         rows, cols = linear_sum_assignment(np.where(cost <= self.config.gate, cost, 1e6))
         return {int(r): self.tracks[int(k)] for r, k in zip(rows, cols) if cost[r, k] <= self.config.gate}
 
     def _start(self, time: float, centre: np.ndarray, radius: float) -> Track:
+        KalmanFilter, _ = _filterpy()
         c = self.config
         kf = KalmanFilter(dim_x=4, dim_z=2)
         kf.x = np.array([[centre[0]], [0.0], [centre[1]], [0.0]])
@@ -244,7 +253,7 @@ class MoverTracker:
         kf = track.filter
         kf.F = np.array([[1.0, dt, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0],
                          [0.0, 0.0, 1.0, dt], [0.0, 0.0, 0.0, 1.0]])
-        kf.Q = Q_discrete_white_noise(dim=2, dt=dt, var=self.config.acceleration_sigma ** 2,
+        kf.Q = _filterpy()[1](dim=2, dt=dt, var=self.config.acceleration_sigma ** 2,
                                       block_size=2)
         kf.predict()
         track.time = time
