@@ -89,7 +89,7 @@ from scipy import ndimage
 from ..config import ConfigError, StrictConfig
 from ..plant.chair import DriveGeometry
 from ..plant.world import Obstacle, World
-from .occupancy import DEFAULT_RESOLUTION, OccupancyGrid, inflation_for
+from .occupancy import DEFAULT_RESOLUTION, OccupancyGrid, inflation_for, obstacle_bounds
 from .planner import (DEFAULT_MARGIN, WaypointPlanner, footprint_clearance, footprint_outline,
                       outline_clearance)
 from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_path
@@ -204,12 +204,6 @@ class Detour:
     route_progress: float | None  # m along the route there (a route's detour)
 
 
-def _corners(obstacle) -> list[tuple[float, float]]:
-    from .occupancy import _bounds
-    low, high = _bounds(obstacle)
-    return [tuple(low), tuple(high)]
-
-
 class DeliberativeLayer:
     """The DL of one chair in one world (see the module). ``level`` is the fixed ``R_a`` level
     of a preset or an explicit ``r_a``; None: the shared mode, from the confidence. ``active``
@@ -228,7 +222,7 @@ class DeliberativeLayer:
             world = World()
         if c.obstacles in ("none", "sensed"):
             # the map's extent is kept (the grid covers the floor), its obstacles are not known
-            covering += [corner for obstacle in world.obstacles for corner in _corners(obstacle)]
+            covering += [corner for obstacle in world.obstacles for corner in obstacle_bounds(obstacle)]
             world = world.model_copy(update={"obstacles": ()})
         if c.stale:
             world = world.model_copy(update={"obstacles": (*world.obstacles, *c.stale)})
@@ -298,7 +292,7 @@ class DeliberativeLayer:
     def _reachable(self, start: np.ndarray, goal: np.ndarray) -> str | None:
         where = f"goal ({goal[0]:.2f}, {goal[1]:.2f})"
         grid = self.grid
-        blocked = self.planner._blocked(goal)
+        blocked = self.planner.blocked(goal)
         if blocked:
             return f"{where} {blocked}"
         free = ~grid.inflated

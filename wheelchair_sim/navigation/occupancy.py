@@ -121,7 +121,7 @@ class OccupancyGrid:
         padding = _positive("padding", padding)
         corners = [(world.start.x, world.start.y), *_points("covering", covering)]
         for obstacle in world.obstacles:
-            low, high = _bounds(obstacle)
+            low, high = obstacle_bounds(obstacle)
             corners += [low, high]
         corners = np.asarray(corners, dtype=float)
         low = corners.min(axis=0) - padding
@@ -163,7 +163,7 @@ class OccupancyGrid:
         if isinstance(obstacle, Wall):
             obstacle = obstacle.as_box()
         grow = self.resolution * math.sqrt(2) / 2
-        low, high = _bounds(obstacle)
+        low, high = obstacle_bounds(obstacle)
         i0, j0 = self.to_cell(low[0] - grow, low[1] - grow)
         i1, j1 = self.to_cell(high[0] + grow, high[1] + grow)
         i0, j0 = max(int(i0), 0), max(int(j0), 0)
@@ -297,7 +297,7 @@ class OccupancyGrid:
         return bool(least >= needed and least > 0)
 
 
-def _bounds(obstacle) -> tuple[tuple[float, float], tuple[float, float]]:
+def obstacle_bounds(obstacle) -> tuple[tuple[float, float], tuple[float, float]]:
     """The world-axis-aligned bounds (low, high corners, m) of an obstacle's footprint."""
     if isinstance(obstacle, Wall):
         obstacle = obstacle.as_box()

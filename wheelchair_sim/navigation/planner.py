@@ -175,7 +175,7 @@ class WaypointPlanner:
         checks += [(f"via point {k + 1}", point, PlanOutcome.UNREACHABLE) for k, point in enumerate(via)]
         checks += [(f"tail point {k + 1}", point, PlanOutcome.GOAL_BLOCKED) for k, point in enumerate(tail)]
         for name, point, outcome in checks:
-            problem = self._blocked(point)
+            problem = self.blocked(point)
             if problem:
                 return PlannedPath(outcome, f"{name} ({point[0]:.2f}, {point[1]:.2f}) {problem}")
         if math.dist(start, goal) < self.grid.resolution and not len(via) and not len(tail):
@@ -203,7 +203,9 @@ class WaypointPlanner:
 
     # --- the steps ----------------------------------------------------------------------
 
-    def _blocked(self, point: np.ndarray) -> str:
+    def blocked(self, point: np.ndarray) -> str:
+        """Why the chair's reference point may not stand at ``point`` ([x, y], m): off the map,
+        inside an obstacle, within the inflation; "" when it may."""
         grid = self.grid
         if not grid.contains(*point):
             return "is off the map (unknown ground)"
