@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 
-from ..nodes.navigation_node import NavigationNode
 from .lockstep import RunResult, run_scenario
 from .metrics import measure
 from .scenario import load_scenario
@@ -40,6 +39,8 @@ class ArbitrationFigures:
 
 def arbitration_figures(result: RunResult) -> ArbitrationFigures:
     """The comparison figures of a lockstep run with a navigation controller."""
+    from ..nodes.navigation_node import NavigationNode  # noqa: PLC0415 (imported once a run has one)
+
     navigation = next((node for node in result.nodes.values() if isinstance(node, NavigationNode)), None)
     if navigation is None:
         raise ValueError(f"{result.scenario.source}: no navigation node, no arbitration to compare")

@@ -27,7 +27,6 @@ from pathlib import Path
 
 from ..config import ConfigError
 from ..resources import config_path
-from .arbitration import ARBITRATIONS, arbitration_setting
 from .criteria import CriterionResult, Judgement
 from .metrics import RunMetrics, measure
 from .scenario import SCENARIO_FOLDER, LoadedScenario, load_scenario, scenario_path
@@ -232,6 +231,8 @@ def compare_suite(paths: Sequence[str | Path], on_outcome=None,
                   settings: tuple[str, ...] = ()) -> list[tuple[str, dict[str, ScenarioOutcome]]]:
     """Each scenario with a navigation node run with each arbitration, with ``settings``
     (``--set``) applied to every run (all validated first)."""
+    from .arbitration import ARBITRATIONS, arbitration_setting  # noqa: PLC0415 (a run without --compare needs no controller)
+
     pairs = []
     for path in scenario_files(paths):
         base = load_scenario(path, settings)
@@ -251,6 +252,8 @@ def compare_suite(paths: Sequence[str | Path], on_outcome=None,
 def comparison_table(compared: Sequence[tuple[str, dict[str, ScenarioOutcome]]]) -> str:
     """Collaborative against blending, scenario by scenario: collisions, minimum clearance
     (m), time to goal (s), human disagreement (m/s RMS, see :mod:`.metrics`); and the totals."""
+    from .arbitration import ARBITRATIONS  # noqa: PLC0415
+
     head = f"{'scenario':<28}" + "".join(f" | {a:^30}" for a in ARBITRATIONS)
     sub = f"{'':<28}" + " | {:>4} {:>7} {:>7} {:>9}".format("hits", "clear", "goal", "disagree") * len(ARBITRATIONS)
     lines = [head, sub]

@@ -309,7 +309,13 @@ def dask_client(address: str, workers: int):
     except ImportError:
         raise ConfigError("--dask: needs the 'distributed' package (pip install distributed)") from None
     if address == "local":
-        with _ctrl_c_for_this_process_only():
+        import dask  # noqa: PLC0415
+
+        # Dask's statistical profiler samples every worker thread's stack every 10 ms, taking
+        # the GIL from the run each time (a 10 s run took 12 % longer with it on this machine); a sweep's tasks are
+        # all one function, so it would tell nothing. A remote cluster's workers choose for
+        # themselves (DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False, see the README).
+        with _ctrl_c_for_this_process_only(), dask.config.set({"distributed.worker.profile.enabled": False}):
             cluster = distributed.LocalCluster(processes=True, n_workers=workers, threads_per_worker=1,
                                                dashboard_address=None, silence_logs=logging.ERROR)
         return distributed.Client(cluster)

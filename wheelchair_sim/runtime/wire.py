@@ -64,7 +64,7 @@ def _stuff_bits(bits: str) -> int:
     return count
 
 
-@functools.lru_cache(maxsize=65536)
+@functools.lru_cache(maxsize=4096)
 def frame_bits(arbitration_id: int, data: bytes, is_extended_id: bool = False) -> int:
     """Bits on the wire for one classic data frame, stuffing and interframe space included."""
     if is_extended_id:
