@@ -2,6 +2,7 @@
 a process pool of 2 and on a local Dask cluster; an interrupted sweep resumes without running
 its finished runs again; bad sweep files and an unreachable Dask scheduler are refused (exit 2)."""
 import csv
+import gc
 import os
 from pathlib import Path
 
@@ -10,7 +11,7 @@ import pytest
 import yaml
 
 from wheelchair_sim.cli import main
-from wheelchair_sim.runtime import sweep
+from wheelchair_sim.runtime import sweep, wire
 
 GRID = {"base": "joystick_drive", "duration": 2.0, "seeds": 2,
         "parameters": {"joystick.script.1.forward": [400, 600],   # the stick ahead from 0.5 s
@@ -115,10 +116,22 @@ def test_a_run_that_fails_on_dask_is_retried_then_its_row_carries_the_error(tmp_
         attempts = client.run_on_scheduler(lambda dask_scheduler: sum(
             1 for key, _, finish, *_ in dask_scheduler.transition_log
             if str(key).startswith("sweep-run-r00000") and finish == "processing"))
+        profiling = client.run(lambda dask_worker: "profile" in dask_worker.periodic_callbacks)
     finally:
         sweep.close_dask(client)
     assert row["run_id"] == "r00000" and "gone.yaml" in row["error"]
     assert attempts == 2  # run, then retried once
+    assert list(profiling.values()) == [False]  # no sampler taking the GIL from the runs
+
+
+def test_a_worker_runs_each_run_on_the_memory_the_last_one_left(tmp_path):
+    """After a run, its frame sizes are forgotten and its object graph collected: nothing of it
+    stays in the worker's heap for the next run."""
+    task = sweep.tasks(sweep.load_sweep(sweep_file(tmp_path, duration=1.0, seeds=1)))[0]
+    row = sweep.run_row(task)
+    assert row["error"] is None and row["rss_mb"] > 0
+    assert wire.frame_bits.cache_info().currsize == 0
+    assert gc.collect() == 0  # the run's cycles already collected: none left to find
 
 
 def test_an_interrupted_sweep_resumes_without_running_its_finished_runs(serial, tmp_path):

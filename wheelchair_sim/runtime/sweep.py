@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import gc
 import logging
 import math
 import os
@@ -52,6 +53,7 @@ import yaml
 
 from .. import config
 from ..config import ConfigError, StrictConfig
+from . import wire
 from .scenario import load_scenario
 
 RUN_COLUMNS = ("wall_time_s", "worker", "rss_mb")
@@ -232,9 +234,18 @@ def run_row(task: RunTask) -> dict[str, Any]:
     if keep is not None:
         keep.mkdir(parents=True, exist_ok=True)
     outcome = run_outcome(loaded, keep)
-    return {**identity(run), **flat_metrics(outcome.metrics.as_dict()), "error": None,
-            "wall_time_s": round(time.perf_counter() - started, 3), "worker": os.getpid(),
-            "rss_mb": _rss_mb()}
+    row = {**identity(run), **flat_metrics(outcome.metrics.as_dict()), "error": None,
+            "wall_time_s": round(time.perf_counter() - started, 3), "worker": os.getpid()}
+    # The run's nodes, plant and bus refer to one another: freed by the cycle collector, which
+    # left to itself lets several finished runs pile up in a worker's heap; and the wire's
+    # cache of frame sizes, filled as the run went, would pin the heap the run leaves. With
+    # both, a worker's resident memory crept up by 4 MiB over a hundred runs; freed here, each
+    # run starts on the last one's memory (benchmarks/sweep_speed.py measures it).
+    del outcome, loaded
+    wire.forget()
+    gc.collect()
+    row["rss_mb"] = _rss_mb()
+    return row
 
 
 def identity(run: Run) -> dict[str, Any]:

@@ -76,6 +76,14 @@ def frame_bits(arbitration_id: int, data: bytes, is_extended_id: bool = False) -
     return len(bits) + _stuff_bits(bits) + _UNSTUFFED_TAIL
 
 
+def forget() -> None:
+    """The frames' bit counts forgotten. A process that runs one scenario after another (a
+    sweep's worker) calls it between runs: a run's cached frames, made while it ran, would
+    otherwise stay scattered through the heap it leaves, which then cannot shrink."""
+    frame_bits.cache_clear()
+    _head_crc.cache_clear()
+
+
 def wire_time(frame: can.Message, bitrate: int) -> float:
     """Seconds ``frame`` holds a bus at ``bitrate`` bit/s."""
     return frame_bits(frame.arbitration_id, bytes(frame.data), frame.is_extended_id) / bitrate
