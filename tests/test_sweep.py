@@ -4,6 +4,8 @@ its finished runs again; bad sweep files and an unreachable Dask scheduler are r
 import csv
 import gc
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -97,6 +99,36 @@ def test_a_local_dask_cluster_gives_the_serial_rows(serial, tmp_path, capsys):
     out = capsys.readouterr().out
     assert "joystick.script.1.forward" in out  # the summary table's first column
     assert (tmp_path / "out" / "summary.png").stat().st_size > 0 and "summary plot" in out
+
+
+def test_a_scheduler_and_workers_started_apart_give_the_serial_rows(serial, tmp_path):
+    """The README's cluster: ``dask scheduler`` and ``dask worker`` as processes of their own
+    (on loopback here), the workers started without the profiler, the sweep pointed at the
+    scheduler's address."""
+    import distributed  # noqa: PLC0415
+
+    dask = str(Path(sys.executable).with_name("dask"))
+    scheduler_file = tmp_path / "scheduler.json"
+    environment = {**os.environ, "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}
+    started = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+                                 "--scheduler-file", str(scheduler_file)],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        started.append(subprocess.Popen([dask, "worker", "--scheduler-file", str(scheduler_file),
+                                         "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
+                                        env=environment, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        with distributed.Client(scheduler_file=str(scheduler_file), timeout="60s") as client:
+            client.wait_for_workers(2, timeout=120)
+            address = client.scheduler.address
+            profiling = client.run(lambda dask_worker: "profile" in dask_worker.periodic_callbacks)
+            assert main(["sweep", str(sweep_file(tmp_path)), "--out", str(tmp_path / "out"),
+                         "--dask", address, "--quiet", "--no-plot"]) == 0
+    finally:
+        for process in reversed(started):
+            process.terminate()
+            process.wait(timeout=60)
+    assert comparable(csv_rows(tmp_path / "out")) == comparable(serial)
+    assert list(profiling.values()) == [False, False]
 
 
 def test_a_run_that_raises_is_a_row_with_its_error_and_the_sweep_goes_on(tmp_path):
