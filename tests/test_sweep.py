@@ -4,8 +4,10 @@ its finished runs again; bad sweep files and an unreachable Dask scheduler are r
 import csv
 import gc
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -176,6 +178,62 @@ def test_an_interrupted_sweep_resumes_without_running_its_finished_runs(serial, 
     after = csv_rows(tmp_path)
     assert after[:3] == before  # the finished rows as they were: same wall time, same worker
     assert comparable(after) == comparable(serial)
+
+
+def live_processes(group: int) -> list[str]:
+    """The processes of a process group not yet ended (zombies, ended but not yet reaped, left out)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:  # ended while read
+            continue
+        if int(fields[2]) == group and fields[0] != "Z":
+            found.append(stat.parent.name)
+    return found
+
+
+def wait_until(condition, what: str, seconds: float, pace) -> None:
+    """``pace()`` (a wait of a few ms on what is watched) until ``condition()``, at most ``seconds``."""
+    deadline = time.monotonic() + seconds
+    while not condition():
+        assert time.monotonic() < deadline, f"not within {seconds} s: {what}"
+        pace()
+
+
+@pytest.mark.parametrize("where", [["--workers", "2"], ["--workers", "2", "--dask", "local"]],
+                         ids=["pool", "dask-local"])
+def test_ctrl_c_stops_the_workers_and_keeps_the_rows_written(where, tmp_path):
+    """Ctrl-C at the terminal (SIGINT to the sweep's whole process group, once its first row is
+    written): the sweep exits 130 and its workers end, its CSV and Parquet hold the finished
+    rows, and --resume runs only the others."""
+    spec = sweep_file(tmp_path, duration=10.0, seeds=4)  # 16 runs of about 0.5 s of work
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "wheelchair_sim.cli", "sweep", str(spec), "--out", str(out),
+               "--quiet", "--no-plot", *where]
+    sweeping = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.PIPE, text=True)
+
+    def pace() -> None:
+        assert sweeping.poll() is None, "the sweep ended before it was interrupted"
+        time.sleep(0.02)  # polling the CSV, which the sweep appends to as each run finishes
+
+    try:
+        wait_until(lambda: (out / sweep.CSV_NAME).is_file() and csv_rows(out), "a first row", 300, pace)
+        os.killpg(sweeping.pid, signal.SIGINT)
+        _, err = sweeping.communicate(timeout=120)
+    finally:
+        if sweeping.poll() is None:
+            os.killpg(sweeping.pid, signal.SIGKILL)
+    assert sweeping.returncode == 130, err
+    assert "--resume runs the rest" in err and "Traceback" not in err
+    wait_until(lambda: not live_processes(sweeping.pid), "the workers ended", 60, lambda: time.sleep(0.02))
+    kept = [row for row in csv_rows(out) if not row["error"]]
+    assert 1 <= len(kept) < 16
+    assert pq.read_table(out / sweep.PARQUET_NAME).num_rows == len(csv_rows(out))
+    _, ran = sweep.execute(sweep.load_sweep(spec), out, workers=2, resume=True)
+    assert ran == 16 - len(kept)
+    assert [row for row in csv_rows(out) if row["run_id"] in {k["run_id"] for k in kept}] == kept
 
 
 def test_a_sweep_over_rows_without_resume_or_into_another_sweeps_rows_is_refused(tmp_path, capsys):
