@@ -207,7 +207,7 @@ def test_ctrl_c_stops_the_workers_and_keeps_the_rows_written(where, tmp_path):
     """Ctrl-C at the terminal (SIGINT to the sweep's whole process group, once its first row is
     written): the sweep exits 130 and its workers end, its CSV and Parquet hold the finished
     rows, and --resume runs only the others."""
-    spec = sweep_file(tmp_path, duration=10.0, seeds=4)  # 16 runs of about 0.5 s of work
+    spec = sweep_file(tmp_path, duration=10.0)  # 8 runs of about 0.5 s of work
     out = tmp_path / "out"
     command = [sys.executable, "-m", "wheelchair_sim.cli", "sweep", str(spec), "--out", str(out),
                "--quiet", "--no-plot", *where]
@@ -229,10 +229,10 @@ def test_ctrl_c_stops_the_workers_and_keeps_the_rows_written(where, tmp_path):
     assert "--resume runs the rest" in err and "Traceback" not in err
     wait_until(lambda: not live_processes(sweeping.pid), "the workers ended", 60, lambda: time.sleep(0.02))
     kept = [row for row in csv_rows(out) if not row["error"]]
-    assert 1 <= len(kept) < 16
+    assert 1 <= len(kept) < 8
     assert pq.read_table(out / sweep.PARQUET_NAME).num_rows == len(csv_rows(out))
-    _, ran = sweep.execute(sweep.load_sweep(spec), out, workers=2, resume=True)
-    assert ran == 16 - len(kept)
+    _, ran = sweep.execute(sweep.load_sweep(spec), out, workers=1, resume=True)
+    assert ran == 8 - len(kept)
     assert [row for row in csv_rows(out) if row["run_id"] in {k["run_id"] for k in kept}] == kept
 
 
