@@ -25,6 +25,10 @@ X, Y, THETA, V, OMEGA = range(5)
 STATE_SIZE = 5
 POSE = slice(0, 3)
 
+# F of one prediction before its heading terms: x, y and θ held, v and ω not carried over
+_F_HELD = np.zeros((STATE_SIZE, STATE_SIZE))
+_F_HELD[X, X] = _F_HELD[Y, Y] = _F_HELD[THETA, THETA] = 1.0
+
 
 def wrap_angle(angle: float) -> float:
     """``angle`` (rad) wrapped to (−π, π]."""
@@ -67,8 +71,7 @@ def jacobians(state: np.ndarray, distance: float, turn: float, dt: float) -> tup
     """``F = ∂s'/∂s`` (5×5, with ``u`` held) and ``G = ∂s'/∂u`` (5×2) of :func:`advance`."""
     heading = state[THETA] + 0.5 * turn
     c, s = math.cos(heading), math.sin(heading)
-    F = np.zeros((STATE_SIZE, STATE_SIZE))
-    F[X, X] = F[Y, Y] = F[THETA, THETA] = 1.0
+    F = _F_HELD.copy()
     F[X, THETA] = -distance * s
     F[Y, THETA] = distance * c
     G = np.array([
@@ -82,12 +85,12 @@ def jacobians(state: np.ndarray, distance: float, turn: float, dt: float) -> tup
 
 
 def _lateral(state: np.ndarray, turn: float, variance: float) -> np.ndarray:
-    """``variance`` (m²) of a displacement across the chair at the midpoint heading, as a 5×5 Q."""
+    """``variance`` (m²) of a displacement across the chair at the midpoint heading: the 2×2
+    block of ``Q`` over ``x``, ``y`` (the rest of that Q is zero)."""
     heading = state[THETA] + 0.5 * turn
-    n = np.array([-math.sin(heading), math.cos(heading)])
-    Q = np.zeros((STATE_SIZE, STATE_SIZE))
-    Q[:2, :2] = variance * np.outer(n, n)
-    return Q
+    a, b = -math.sin(heading), math.cos(heading)  # the unit vector across the chair
+    return np.array([[variance * (a * a), variance * (a * b)],
+                     [variance * (b * a), variance * (b * b)]])
 
 
 def odometry_noise(state: np.ndarray, d_left: float, d_right: float, dt: float, *, track: float,
@@ -107,8 +110,8 @@ def odometry_noise(state: np.ndarray, d_left: float, d_right: float, dt: float, 
     var_psi = ((var_left + var_right) + tick ** 2 / 3.0) / track ** 2 + (turn_rate_sigma * dt) ** 2
     sigma_u = np.array([[var_d, cov_d_psi], [cov_d_psi, var_psi]])
     Q = G @ sigma_u @ G.T
-    Q += _lateral(state, (d_right - d_left) / track,
-                  lateral_sigma ** 2 * 0.5 * (abs(d_left) + abs(d_right)))
+    Q[:2, :2] += _lateral(state, (d_right - d_left) / track,
+                          lateral_sigma ** 2 * 0.5 * (abs(d_left) + abs(d_right)))
     Q[THETA, THETA] += heading_walk ** 2 * dt
     # The interval's mean speed carries the ticks' quantisation (two floors averaged); the
     # position does not, as consecutive quantisation errors cancel (the count is exact).

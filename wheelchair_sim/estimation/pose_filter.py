@@ -296,6 +296,8 @@ class PoseFilter:
         g = config.geometry
         self._gate = {dof: float(chi2.ppf(config.gate.probability, dof)) for dof in (1, 3)}
         self._modulus = 2 ** g.counter_bits if g.counter_bits else None
+        self._tick = g.tick  # m of travel per encoder count
+        self._gyro_R = np.array([[config.gyro.sigma ** 2]])
         self._cholesky = lapack.dpotrf
 
     # -- what the node reads ------------------------------------------------------------------
@@ -363,12 +365,13 @@ class PoseFilter:
             self._coast(time)
             self._rebaseline(ticks, time)
             return log.add(Outcome.RESTART)
-        d_left, d_right = delta[0] * g.tick, delta[1] * g.tick
+        tick = self._tick
+        d_left, d_right = delta[0] * tick, delta[1] * tick
         distance, turn = model.wheel_increment(d_left, d_right, g.track)
         state = self.ekf.x
         F, G = model.jacobians(state, distance, turn, dt)
         n = self.config.odometry
-        Q = model.odometry_noise(state, d_left, d_right, dt, track=g.track, tick=g.tick,
+        Q = model.odometry_noise(state, d_left, d_right, dt, track=g.track, tick=tick,
                                  wheel_sigma=n.wheel_travel, lateral_sigma=n.lateral,
                                  turn_rate_sigma=n.turn_rate,
                                  heading_walk=self.config.gyro.heading_random_walk, G=G)
@@ -376,7 +379,7 @@ class PoseFilter:
             return log.add(Outcome.NUMERICAL)
         self._ticks, log.last_time = ticks, time
         # What the gyro update needs to tell a slipping wheel from the wheels' usual noise.
-        normal_turn_var = ((n.wheel_travel ** 2 * (abs(d_left) + abs(d_right)) + g.tick ** 2 / 3.0)
+        normal_turn_var = ((n.wheel_travel ** 2 * (abs(d_left) + abs(d_right)) + tick ** 2 / 3.0)
                            / g.track ** 2)
         self._wheel_turn = (turn / dt, normal_turn_var / dt ** 2, G[:, 0].copy(), dt)
         return log.add(Outcome.ACCEPTED)
@@ -442,9 +445,8 @@ class PoseFilter:
             reach = variance + (gyro.yaw_acceleration * dt) ** 2 + gyro.sigma ** 2
             if not (yaw_rate - omega) ** 2 <= self._gate[1] * reach:
                 return log.add(Outcome.GATED)
-        R = np.array([[gyro.sigma ** 2]])
         z = np.array([float(yaw_rate)])
-        outcome = self._update(z, _gyro_jacobian, _gyro_h, R, np.subtract, dof=None)
+        outcome = self._update(z, _gyro_jacobian, _gyro_h, self._gyro_R, np.subtract, dof=None)
         if outcome is Outcome.ACCEPTED:
             log.last_time = time
             self._omega_before = None

@@ -44,19 +44,26 @@ class TimedPlan:
     X: np.ndarray
     halt: tuple[float, float] | None = None
 
+    def __post_init__(self) -> None:
+        # The stages as Python floats for :meth:`reference`, read every execution period: the
+        # same float64 operations as on the array's rows, without numpy's cost per 3-vector.
+        object.__setattr__(self, "_stages", self.X.astype(float, copy=False).tolist())
+
     def reference(self, t: float) -> tuple[float, float, float, float, float]:
         """``(x_r, y_r, θ_r, v_r, ω_r)`` at time ``t`` (held at the last stage beyond the plan)."""
-        last = len(self.X) - 1
+        stages = self._stages
+        last = len(stages) - 1
         position = min(max((t - self.start) / self.dt, 0.0), float(last))
         k = min(int(position), last - 1)
         share = position - k
-        a, b = self.X[k], self.X[k + 1]
-        x, y, theta = a + share * (b - a)
-        dx, dy, dtheta = (b - a) / self.dt
+        (x_a, y_a, theta_a), (x_b, y_b, theta_b) = stages[k], stages[k + 1]
+        dx, dy, dtheta = x_b - x_a, y_b - y_a, theta_b - theta_a
+        theta = theta_a + share * dtheta
+        dx, dy, dtheta = dx / self.dt, dy / self.dt, dtheta / self.dt
         v_r = dx * math.cos(theta) + dy * math.sin(theta)
         if t >= self.start + last * self.dt:  # the plan is used up: stand at its end
             v_r, dtheta = 0.0, 0.0
-        return float(x), float(y), float(theta), float(v_r), float(dtheta)
+        return x_a + share * (x_b - x_a), y_a + share * (y_b - y_a), theta, v_r, dtheta
 
 
 class ExecutionLayer:
@@ -68,6 +75,8 @@ class ExecutionLayer:
         self.period = period
         self.limiter = MotionLimiter(profile)
         self.plan: TimedPlan | None = None
+        # the reference the last step tracked: (x_r, y_r, θ_r, v_r, ω_r), None after a brake
+        self.reference: tuple[float, float, float, float, float] | None = None
 
     def follow(self, plan: TimedPlan) -> None:
         self.plan = plan
@@ -82,7 +91,7 @@ class ExecutionLayer:
         profile whatever the plan says. None: the plan alone (no human in the loop)."""
         if self.plan is None:
             return self.brake()
-        x_r, y_r, theta_r, v_r, omega_r = self.plan.reference(t)
+        self.reference = x_r, y_r, theta_r, v_r, omega_r = self.plan.reference(t)
         v, omega = track(*pose, x_r, y_r, theta_r, v_r, omega_r, self.gains)
         if human is not None:
             v_h, omega_h = human
@@ -115,7 +124,7 @@ class ExecutionLayer:
 
     def brake(self, emergency: bool = False) -> tuple[float, float]:
         """Wheel speeds one period further into a stop (the plan is dropped)."""
-        self.plan = None
+        self.plan = self.reference = None
         deceleration = self.profile.emergency_deceleration if emergency else self.profile.deceleration
         return self._wheels(*self.limiter.stop(self.period, deceleration))
 

@@ -235,16 +235,18 @@ class HumanOnlyChair:
     def __init__(self, profile: DriveProfile, start: tuple[float, float, float]) -> None:
         self.profile = profile
         self.limiter = MotionLimiter(profile)
-        self.pose = np.array(start, dtype=float)
+        self.pose = tuple(float(value) for value in start)  # x, y (m), θ (rad)
 
     @property
     def position(self) -> tuple[float, float]:
-        return float(self.pose[0]), float(self.pose[1])
+        return self.pose[0], self.pose[1]
 
     def advance(self, demand: tuple[float, float], dt: float) -> None:
         v, omega = self.limiter.step(*demand, dt)
-        theta = self.pose[2]
-        self.pose += dt * np.array([v * np.cos(theta), v * np.sin(theta), omega])
+        x, y, theta = self.pose
+        # numpy's cos and sin (not math's: their last bit may differ, and the metrics hold it)
+        self.pose = (x + dt * (v * float(np.cos(theta))), y + dt * (v * float(np.sin(theta))),
+                     theta + dt * omega)
 
     def halt(self) -> None:
         """Restart from rest where it is (a failsafe holds the chair)."""
@@ -610,7 +612,7 @@ class NavigationNode(Node):
         now = self.clock()
         if not self.command.holding and self.execution.plan is not None:
             left, right = self.execution.step(now, tuple(self.pose), human=self.command.demand)
-            planned = _vector(self.execution.plan.reference(now)[:3])
+            planned = self.execution.reference[:3]
         else:
             left, right = self.execution.brake(emergency=self.command.emergency)
             planned = None
