@@ -4,13 +4,13 @@ A base-format data frame is SOF, 11 identifier bits, RTR, IDE, r0, 4 DLC bits, t
 15-bit CRC (ISO 11898-1, polynomial 0x4599), then CRC delimiter, ACK slot and delimiter, 7 EOF
 bits and 3 bits of interframe space. From SOF to the end of the CRC the transmitter inserts a
 complementary stuff bit after every five equal bits; the rest is not stuffed. python-can does
-not compute this, so it is done here (it runs for every frame of a lockstep run, so it works
-on strings of '0' and '1' rather than bit by bit in Python).
+not compute this, so it is done here. It runs for every frame of a lockstep run, so the bits
+are one integer and the stuffing is counted a byte at a time from a table of what eight bits
+do to the run in progress (:func:`_stuff_table`).
 """
 from __future__ import annotations
 
 import functools
-import re
 
 import can
 
@@ -29,8 +29,6 @@ def _crc15_table() -> tuple[int, ...]:
 
 
 _TABLE = _crc15_table()
-_LONG_RUNS = re.compile("0{4,}|1{4,}")
-_BYTE_BITS = tuple(f"{byte:08b}" for byte in range(256))
 
 
 @functools.lru_cache(maxsize=4096)
@@ -52,15 +50,51 @@ def _crc15(head: str, data: bytes) -> int:
     return crc
 
 
-def _stuff_bits(bits: str) -> int:
-    """Stuff bits a transmitter inserts into ``bits``: one after every five equal bits. The
-    inserted bit has the opposite value, so when a run ends on one it counts as the first bit
-    of the next run; only runs of four or more can then reach five."""
-    count, carry_at = 0, -1
-    for run in _LONG_RUNS.finditer(bits):
-        equal = run.end() - run.start() + (run.start() == carry_at)
-        count += equal // 5
-        carry_at = run.end() if equal % 5 == 0 else -1
+# The stuffing rule as a state machine: the state is the run in progress, ``(bit, length)``
+# with length 1..4 (``2·(length-1) + bit``), or _START before the first bit. A fifth equal bit
+# is followed by a stuff bit of the other value, which then counts as the first of the next run.
+_START = 8
+
+
+def _stuff_step(state: int, bit: int) -> tuple[int, int]:
+    """The state after ``bit``, and the stuff bits it caused (0 or 1)."""
+    if state != _START and state & 1 == bit:
+        length = (state >> 1) + 2
+        if length == 5:
+            return (1 - bit), 1  # the stuff bit: a run of one of the other value
+        return 2 * (length - 1) + bit, 0
+    return bit, 0
+
+
+@functools.cache
+def _stuff_table() -> tuple[tuple[tuple[int, int], ...], ...]:
+    """For each state and byte (its most significant bit first): the state after it and the
+    stuff bits it caused."""
+    table = []
+    for state in range(_START + 1):
+        row = []
+        for byte in range(256):
+            after, stuffed = state, 0
+            for shift in range(7, -1, -1):
+                after, added = _stuff_step(after, (byte >> shift) & 1)
+                stuffed += added
+            row.append((after, stuffed))
+        table.append(tuple(row))
+    return tuple(table)
+
+
+def _stuff_bits(bits: int, length: int) -> int:
+    """Stuff bits a transmitter inserts into the ``length`` bits of ``bits`` (the first bit
+    its most significant): one after every five equal bits."""
+    table = _stuff_table()
+    state, count = _START, 0
+    lead = length % 8  # the first bits, one at a time; then whole bytes
+    for shift in range(length - 1, length - 1 - lead, -1):
+        state, added = _stuff_step(state, (bits >> shift) & 1)
+        count += added
+    for shift in range(length - lead - 8, -1, -8):
+        state, added = table[state][(bits >> shift) & 0xFF]
+        count += added
     return count
 
 
@@ -72,8 +106,10 @@ def frame_bits(arbitration_id: int, data: bytes, is_extended_id: bool = False) -
     else:
         head = f"0{arbitration_id:011b}000"
     head += f"{len(data):04b}"
-    bits = head + "".join(_BYTE_BITS[byte] for byte in data) + f"{_crc15(head, data):015b}"
-    return len(bits) + _stuff_bits(bits) + _UNSTUFFED_TAIL
+    # SOF to the CRC's end, the stuffed part, as one integer (SOF its most significant bit)
+    length = len(head) + 8 * len(data) + 15
+    bits = (((int(head, 2) << 8 * len(data)) | int.from_bytes(data, "big")) << 15) | _crc15(head, data)
+    return length + _stuff_bits(bits, length) + _UNSTUFFED_TAIL
 
 
 def wire_time(frame: can.Message, bitrate: int) -> float:
