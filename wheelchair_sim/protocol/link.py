@@ -285,15 +285,14 @@ class Receiver:
         self.received += 1
         return Received(message, node_id, can_id, frame.timestamp, counter, lost)
 
-    def _window(self, spec: dbc.MessageSpec, link: _Link) -> int:
+    def _window(self, spec: dbc.MessageSpec, link: _Link, age: float | None) -> int:
         """The largest counter step the link's age explains as loss: frames the sender has
         sent since the last good one if it kept its DBC period, plus ``counter_slack_periods``
         for jitter; never below ``max_counter_jump``. Event messages (ESTOP, no period) have
         no such clock: any step of the counter (1..15) is taken."""
         if spec.cycle_time is None:
             return 15
-        age = link.monitor.age or 0.0
-        age = min(age, link.monitor.timeouts.lost_after)
+        age = min(age or 0.0, link.monitor.timeouts.lost_after)
         return max(self._max_jump, math.floor(age / spec.cycle_time + self._slack))
 
     def _check_counter(self, spec, can_id, node_id, link: _Link, counter: int) -> int | Rejected:
@@ -301,11 +300,12 @@ class Receiver:
         the window widened by the link's age: a jump that the time since the last good frame
         explains is loss, not a replay)."""
         last = link.last_counter
-        if last is None or link.monitor.age is None or link.monitor.age >= link.monitor.timeouts.lost_after:
+        age = link.monitor.age  # s since the last good frame (read once: the clock is the frame's)
+        if last is None or age is None or age >= link.monitor.timeouts.lost_after:
             link.last_counter, link.candidate = counter, None  # first frame, or first after the link was lost
             return 0
         step = e2e.counter_delta(counter, last)
-        window = self._window(spec, link)
+        window = self._window(spec, link, age)
         if step == 0 and window < e2e.COUNTER_MODULUS:
             return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, f"counter {counter} again")
         if 0 < step <= window or window >= e2e.COUNTER_MODULUS:
@@ -314,7 +314,7 @@ class Receiver:
                 return step - 1
             # Past 15 frames the 4-bit counter wraps (a step of 0 may be 16): the loss nearest
             # the age is the estimate.
-            elapsed = link.monitor.age / spec.cycle_time
+            elapsed = age / spec.cycle_time
             wraps = max(0 if step else 1, round((elapsed - step) / e2e.COUNTER_MODULUS))
             return step - 1 + wraps * e2e.COUNTER_MODULUS
         # Out of the window. One such frame (a forgery, a stray replay) must not cost the
@@ -338,7 +338,7 @@ class Receiver:
         age = link.monitor.age
         verdict = link.freshness.admit(
             counter, lambda freshness: self._mac_ok(spec, can_id, freshness, bits),
-            max_step=self._window(spec, link), max_jump=self._max_jump,
+            max_step=self._window(spec, link, age), max_jump=self._max_jump,
             link_lost=age is not None and age >= link.monitor.timeouts.lost_after)
         if isinstance(verdict, secoc.Refused):
             return self._reject(Reason[verdict.refusal.name], can_id, node_id, spec, link, verdict.detail)

@@ -232,9 +232,9 @@ class LockstepRun:
         self.bus.by_message[name] = self.bus.by_message.get(name, 0) + 1
         if self._record is not None:
             self._record(frame)
-        for index, node in enumerate(self.nodes):
-            if index != sender and code in self._accepts[index] and now < self._dies_at[index]:
-                node.handle(frame)
+        for index in self._receivers.get(code, ()):
+            if index != sender and now < self._dies_at[index]:
+                self.nodes[index].handle(frame)
                 self._collect(index)
         self._push(now, _ARBITRATE, -1)  # the next frame: once this instant has queued its own
 
@@ -244,6 +244,10 @@ class LockstepRun:
         """Run to ``duration`` simulated seconds (default: the scenario's)."""
         until = self.loaded.scenario.duration if duration is None else duration
         wall_start = time.perf_counter()
+        # the acceptance filters by function code: which nodes (in order) take a frame
+        self._receivers: dict[int, tuple[int, ...]] = {
+            code: tuple(index for index, accepts in enumerate(self._accepts) if code in accepts)
+            for code in set().union(*self._accepts)}
         for index, node in enumerate(self.nodes):
             node.start()
             self._push(node.next_due(), _TASK, index)
