@@ -15,6 +15,7 @@ import pytest
 import yaml
 
 from wheelchair_sim.cli import main
+from wheelchair_sim.plant.simulation import Plant
 from wheelchair_sim.runtime import sweep, wire
 
 GRID = {"base": "joystick_drive", "duration": 2.0, "seeds": 2,
@@ -161,11 +162,15 @@ def test_a_run_that_fails_on_dask_is_retried_then_its_row_carries_the_error(tmp_
 def test_a_worker_runs_each_run_on_the_memory_the_last_one_left(tmp_path):
     """After a run, its frame sizes are forgotten and its object graph collected: nothing of it
     stays in the worker's heap for the next run."""
+    def plants() -> int:  # alive, whether or not anything still reaches them
+        return sum(isinstance(thing, Plant) for thing in gc.get_objects())
+
     task = sweep.tasks(sweep.load_sweep(sweep_file(tmp_path, duration=1.0, seeds=1)))[0]
+    before = plants()
     row = sweep.run_row(task)
     assert row["error"] is None and row["rss_mb"] > 0
     assert wire.frame_bits.cache_info().currsize == 0
-    assert gc.collect() == 0  # the run's cycles already collected: none left to find
+    assert plants() == before  # the run's plant (its nodes refer to it in cycles) already freed
 
 
 def test_an_interrupted_sweep_resumes_without_running_its_finished_runs(serial, tmp_path):
