@@ -1,5 +1,8 @@
-"""Shared fixtures: a plant factory that closes what it made."""
+"""Shared fixtures: a plant factory that closes what it made; how many processes ``-n auto``
+runs the tests on."""
 from __future__ import annotations
+
+import os
 
 import pytest
 
@@ -20,3 +23,10 @@ def make_plant():
     yield make
     for plant in plants:
         plant.close()
+
+
+def pytest_xdist_auto_num_workers(config) -> int:
+    """``-n auto`` (``./dev test``): a process a core, at most four. Many of the tests start
+    processes of their own (a launched stack is five nodes in real time, a sweep two workers),
+    so more test processes than that would only crowd the cores they share."""
+    return max(1, min(4, os.cpu_count() or 1))
