@@ -2,6 +2,7 @@
 import math
 
 import numpy as np
+import pybullet as pb
 import pytest
 
 from wheelchair_sim.plant.world import World, load_world
@@ -71,3 +72,37 @@ def test_the_least_clearance_is_every_obstacles_least_wherever_the_chair_goes(ma
             plant.set_wheel_speeds(*rng.uniform(-6.0, 8.0, 2))
         plant.step(12)
         assert plant.min_clearance() == min(plant.clearances().values(), default=math.inf)
+
+
+def test_the_least_clearance_is_exact_when_the_chair_has_gone_far_since_the_last(make_plant):
+    """min_clearance looks first near its last figure; read seldom, with the chair driven
+    nearer and further than it looks, it finds the same figure out to the clearance range."""
+    plant = make_plant(load_world(config_path("worlds/demo.yaml")))
+    # curving towards the left wall, then backing away from it faster than the first look
+    for left, right in [(4.0, 8.0)] * 3 + [(-8.0, -4.0)] * 6:
+        plant.set_wheel_speeds(left, right)
+        plant.step(60)
+        assert plant.min_clearance() == min(plant.clearances().values(), default=math.inf)
+
+
+def test_a_shorter_closest_point_query_reports_the_same_points_nearer_than_it(make_plant):
+    """What min_clearance's shorter queries rely on in pybullet: asking only out to a distance
+    leaves out the pairs of shapes further off and reports the rest exactly as a query out to
+    the clearance range does."""
+    plant = make_plant(load_world(config_path("worlds/dining_room.yaml")))
+    reach = plant.config.clearance_range
+    rng = np.random.default_rng(3)
+    for k in range(40):
+        if k % 8 == 0:
+            plant.set_wheel_speeds(*rng.uniform(-6.0, 8.0, 2))
+        plant.step(15)
+        for body in plant.obstacles:
+            full = [(point[3], point[4], point[8])
+                    for point in pb.getClosestPoints(plant.chair, body, reach, physicsClientId=plant.client)]
+            if not full:
+                continue
+            nearest = min(distance for *_, distance in full)
+            for distance in (min(nearest + extra, reach) for extra in (1e-6, 1e-3, 0.2)):
+                short = [(point[3], point[4], point[8]) for point in
+                         pb.getClosestPoints(plant.chair, body, distance, physicsClientId=plant.client)]
+                assert sorted(short) == sorted(p for p in full if p[2] <= distance)

@@ -29,7 +29,7 @@ IMU
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pydantic
@@ -74,21 +74,27 @@ class ImuConfig(StrictConfig):
         return self.accel_noise_density * math.sqrt(rate_hz)
 
 
+_TURN = 2 * math.pi  # rad in a revolution
+
+
 def encoder_ticks(wheel_angle: float, ticks_per_rev: int) -> int:
     """The count of an encoder whose wheel has turned ``wheel_angle`` radians since zero."""
-    return math.floor(wheel_angle * ticks_per_rev / (2 * math.pi))
+    return math.floor(wheel_angle * ticks_per_rev / _TURN)
 
 
 def quantise(value: float, resolution: float, full_scale: float = math.inf) -> float:
     """``value`` saturated at ±``full_scale`` and rounded to the nearest multiple of
     ``resolution`` (unchanged when 0), as a sensor's converter reports it."""
-    value = max(-full_scale, min(full_scale, value))
+    # max(-full_scale, min(full_scale, value)), NaN included, without the builtins' calls
+    value = value if value < full_scale else full_scale
+    value = value if value > -full_scale else -full_scale
     return round(value / resolution) * resolution if resolution > 0 else value
 
 
-@dataclass(frozen=True)
-class ImuSample:
-    """One IMU reading in the body frame; ``time`` is the simulated time of the sample, s."""
+class ImuSample(NamedTuple):
+    """One IMU reading in the body frame; ``time`` is the simulated time of the sample, s.
+
+    A named tuple, as cheap to make as a reading is frequent."""
 
     time: float
     yaw_rate: float
@@ -135,24 +141,24 @@ class Imu:
     def sample(self, time: float) -> ImuSample:
         """The reading due now: the mean since the last sample, with bias, noise and LSB."""
         c = self.config
-        steps = max(self._steps, 1)
+        steps = self._steps or 1
         sums = self._sums
-        yaw_rate, forward, lateral = sums[0] / steps, sums[1] / steps, sums[2] / steps
         self._sums = [0.0, 0.0, 0.0]
         self._steps = 0
-        if not self._normals:
-            self._normals = self._rng.standard_normal((self._BLOCK, 6)).tolist()[::-1]
-        n_gyro, n_fwd, n_lat, w_gyro, w_fwd, w_lat = self._normals.pop()
-        accel_walk = self._accel_walk
-        self._gyro_bias += self._gyro_walk * w_gyro
-        self._accel_bias[0] += accel_walk * w_fwd
-        self._accel_bias[1] += accel_walk * w_lat
+        normals = self._normals
+        if not normals:
+            normals = self._normals = self._rng.standard_normal((self._BLOCK, 6)).tolist()[::-1]
+        n_gyro, n_fwd, n_lat, w_gyro, w_fwd, w_lat = normals.pop()
+        accel_walk, accel_bias, accel_sigma = self._accel_walk, self._accel_bias, self._accel_sigma
+        self._gyro_bias = gyro_bias = self._gyro_bias + self._gyro_walk * w_gyro
+        accel_bias[0] += accel_walk * w_fwd
+        accel_bias[1] += accel_walk * w_lat
         return ImuSample(
-            time=time,
-            yaw_rate=quantise(yaw_rate + self._gyro_bias + self._gyro_sigma * n_gyro,
-                              c.gyro_resolution, c.gyro_range),
-            accel_forward=quantise(forward + self._accel_bias[0] + self._accel_sigma * n_fwd,
-                                   c.accel_resolution, c.accel_range),
-            accel_lateral=quantise(lateral + self._accel_bias[1] + self._accel_sigma * n_lat,
-                                   c.accel_resolution, c.accel_range),
+            time,
+            quantise(sums[0] / steps + gyro_bias + self._gyro_sigma * n_gyro,
+                     c.gyro_resolution, c.gyro_range),
+            quantise(sums[1] / steps + accel_bias[0] + accel_sigma * n_fwd,
+                     c.accel_resolution, c.accel_range),
+            quantise(sums[2] / steps + accel_bias[1] + accel_sigma * n_lat,
+                     c.accel_resolution, c.accel_range),
         )

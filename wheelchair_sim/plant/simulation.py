@@ -49,16 +49,10 @@ GRAVITY = 9.81
 #: closest-point tolerance (well under a micrometre at these distances) can never leave out
 #: a nearer one (:meth:`Plant.min_clearance`)
 _BOX_SLACK = 1e-3
-
-
-def _squared_gap(low, high, box) -> float:
-    """The squared distance between the box ``low``–``high`` and ``box`` (an AABB: its lower
-    and upper corners), m²; 0 where they overlap."""
-    other_low, other_high = box
-    dx = max(0.0, other_low[0] - high[0], low[0] - other_high[0])
-    dy = max(0.0, other_low[1] - high[1], low[1] - other_high[1])
-    dz = max(0.0, other_low[2] - high[2], low[2] - other_high[2])
-    return dx * dx + dy * dy + dz * dz
+#: m; how much nearer than its last figure :meth:`Plant.min_clearance` first looks for the
+#: nearest obstacle (the chair at 2 m/s between 20 Hz reads, twice over; a miss costs a
+#: second search out to the clearance range, never a different figure)
+_CLEARANCE_GUESS = 0.2
 
 
 class PlantConfig(StrictConfig):
@@ -201,6 +195,7 @@ class Plant:
         self.motors = tuple(MotorController(side, g.wheel_speed_limit, g.wheel_torque_limit, ramp)
                             for side in ("left", "right"))
         self._applied = (math.nan, math.nan)
+        self._last_clearance = math.inf  # where min_clearance looks first
         inside = {name: gap for name, gap in self.clearances().items() if gap < 0.0}
         if inside:
             name, gap = min(inside.items(), key=lambda item: item[1])
@@ -334,17 +329,22 @@ class Plant:
 
         After each step the base's state is read once (:meth:`_read_base`): the IMU
         integrates it, and :attr:`truth` and the range sensors read it until the next step."""
-        c, chair, dt, imu = self._client, self.chair, self.dt, self.imu
+        # pybullet's calls take the client positionally: a keyword costs more than the read
+        c, chair, dt, imu, movers = self._client, self.chair, self.dt, self.imu, self._movers
         step_simulation, base_pose = pb.stepSimulation, pb.getBasePositionAndOrientation
         base_velocity, rotation = pb.getBaseVelocity, pb.getMatrixFromQuaternion
+        left, right = self.motors
         for _ in range(count):
-            self._apply_motors()
-            step_simulation(physicsClientId=c)
+            # the held speeds move only in _apply_motors, which applies every change: with
+            # both at their set-points, there is nothing to move or apply
+            if left.target != left.set_point or right.target != right.set_point:
+                self._apply_motors()
+            step_simulation(c)
             self.steps += 1
-            if self._movers:
+            if movers:
                 self._move_movers()
-            position, orientation = base_pose(chair, physicsClientId=c)
-            velocity, rate = base_velocity(chair, physicsClientId=c)
+            position, orientation = base_pose(chair, c)
+            velocity, rate = base_velocity(chair, c)
             r = rotation(orientation)  # row-major world-from-body rotation
             previous = self._base[2]
             self._base = (position, orientation, velocity, rate, r)
@@ -406,9 +406,9 @@ class Plant:
         step; the wheel angles are carried forward from that step at the wheels' speeds, so a
         100 Hz encoder read on a 240 Hz physics clock is a read at its own instant, not at the
         step before it (which would make its intervals 8.3 and 12.5 ms instead of 10)."""
-        ticks = self.config.encoder.ticks_per_rev
-        ahead = min(at - self.time, self.dt) if at is not None and at > self.time else 0.0
-        left, right = pb.getJointStates(self.chair, self._drive, physicsClientId=self._client)
+        ticks, now = self.config.encoder.ticks_per_rev, self.steps * self.dt
+        ahead = min(at - now, self.dt) if at is not None and at > now else 0.0
+        left, right = pb.getJointStates(self.chair, self._drive, self._client)
         left_zero, right_zero = self._encoder_zero  # each state: angle (rad), speed (rad/s), …
         return (encoder_ticks(left[0] - left_zero + left[1] * ahead, ticks),
                 encoder_ticks(right[0] - right_zero + right[1] * ahead, ticks))
@@ -491,21 +491,50 @@ class Plant:
         obstacle's distance; so once a box is farther off than the nearest distance found
         (or the clearance range), by more than :data:`_BOX_SLACK`, neither it nor any beyond
         it can be nearer. Obstacles whose boxes overlap the chair's are always asked (they may
-        be interpenetrating it). The same figure as the least of every obstacle's, for fewer
-        closest-point queries."""
-        c, chair, reach = self._client, self.chair, self.config.clearance_range
-        lows, highs = zip(*(pb.getAABB(chair, link, physicsClientId=c) for link in self._solid_links))
-        low, high = tuple(map(min, zip(*lows))), tuple(map(max, zip(*highs)))
-        still = self._still_boxes
-        movers = [(body, pb.getAABB(body, physicsClientId=c)) for body, _ in self._movers]
-        gaps = sorted((_squared_gap(low, high, box), body)
-                      for body, box in (*still.items(), *movers))
+        be interpenetrating it). The obstacles are first asked only for what lies within
+        :data:`_CLEARANCE_GUESS` of the last figure (:meth:`_nearest_within`), and again out
+        to the clearance range if nothing does. The same figure as the least of every
+        obstacle's, for fewer and shorter closest-point queries."""
+        c, chair, reach, get_aabb = self._client, self.chair, self.config.clearance_range, pb.getAABB
+        # the chair's box, from its links' (an AABB: lower and upper corners, m)
+        boxes = [get_aabb(chair, link, c) for link in self._solid_links]
+        (lx, ly, lz), (hx, hy, hz) = boxes[0]
+        for (ax, ay, az), (bx, by, bz) in boxes:
+            lx, ly, lz = (ax if ax < lx else lx), (ay if ay < ly else ly), (az if az < lz else lz)
+            hx, hy, hz = (bx if bx > hx else hx), (by if by > hy else hy), (bz if bz > hz else hz)
+        gaps = []  # (squared gap between the obstacle's box and the chair's, m²; body)
+        for body, ((ax, ay, az), (bx, by, bz)) in (*self._still_boxes.items(), *(
+                (body, get_aabb(body, -1, c)) for body, _ in self._movers)):
+            # along each axis, the boxes are apart on one side at most (else they overlap: 0)
+            dx = ax - hx if ax > hx else (lx - bx if lx > bx else 0.0)
+            dy = ay - hy if ay > hy else (ly - by if ly > by else 0.0)
+            dz = az - hz if az > hz else (lz - bz if lz > bz else 0.0)
+            gaps.append((dx * dx + dy * dy + dz * dz, body))
+        gaps.sort()
+        guess = max(self._last_clearance, 0.0) + _CLEARANCE_GUESS
+        nearest = self._nearest_within(gaps, guess) if guess < reach else math.inf
+        if nearest == math.inf:
+            nearest = self._nearest_within(gaps, reach)
+        self._last_clearance = nearest
+        return nearest
+
+    def _nearest_within(self, gaps: list[tuple[float, int]], limit: float) -> float:
+        """The least distance from the chair to the obstacles of ``gaps`` (squared gap
+        between their boxes and the chair's, m², and body, nearest first) if it is at most
+        ``limit`` (m), else ``inf``.
+
+        Each query asks only as far as it needs (``limit``, then the nearest distance found):
+        pybullet reports each pair of shapes at the same distance whatever the query's, and a
+        shorter one leaves out the pairs further off, whose points are most of its cost."""
+        c, chair = self._client, self.chair
+        closest_points = pb.getClosestPoints
         nearest = math.inf
         for squared_gap, body in gaps:
-            beyond = min(nearest, reach) + _BOX_SLACK
+            beyond = min(nearest, limit) + _BOX_SLACK
             if squared_gap > 0.0 and (beyond <= 0.0 or squared_gap > beyond * beyond):
                 break
-            for point in pb.getClosestPoints(chair, body, reach, physicsClientId=c):
+            for point in closest_points(chair, body, min(nearest + _BOX_SLACK, limit),
+                                        physicsClientId=c):
                 if point[8] < nearest:
                     nearest = point[8]
         return nearest
