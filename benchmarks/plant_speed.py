@@ -4,9 +4,17 @@ Both run the same URDF in the same world (the demo hallway) in this process, the
 on the spot: the plant through ``Plant.step`` with encoder and IMU reads at 100 Hz and a
 clearance query at 20 Hz, as a plant node would; the baseline as bare ``stepSimulation`` calls
 on an identical scene with the motors set once. Rounds alternate between the two and the
-median of each is reported, since the machines here are noisy. One more timed round gives
+median of each is reported, since the machines here are noisy; each round is timed in
+processor time (``time.process_time``), which leaves out the time another process holds the
+core. One more timed round gives
 each part's cost per call as it runs between physics steps (``per_call_us``: ``Plant.step``,
 the encoder and IMU reads, the clearance query; the bare step for comparison).
+
+The plant cannot be faster than the pybullet calls it makes: one round of the plant loop is
+recorded call by call (each pybullet function the plant called, with its arguments, step by
+step) and replayed against bare stepping in the same alternating rounds, with no plant code
+around the calls (``ratio_pybullet_calls_to_bare``: the ceiling of ``ratio_plant_to_bare``
+with these reads, whatever the plant's Python costs).
 
     python benchmarks/plant_speed.py [--steps N] [--rounds K]
 
@@ -15,6 +23,7 @@ The last line printed is a JSON object of the figures.
 from __future__ import annotations
 
 import argparse
+import collections
 import json
 import statistics
 import time
@@ -31,7 +40,7 @@ LEFT, RIGHT = -3.0, 3.0  # rad/s: turning on the spot stays clear of the walls
 def plant_loop(plant: Plant, steps: int) -> float:
     sensor_every = round(plant.config.physics_rate_hz / 100)
     clearance_every = round(plant.config.physics_rate_hz / 20)
-    start = time.perf_counter()
+    start = time.process_time()
     for step in range(1, steps + 1):
         plant.step()
         if step % sensor_every == 0:
@@ -39,7 +48,7 @@ def plant_loop(plant: Plant, steps: int) -> float:
             plant.imu_sample()
         if step % clearance_every == 0:
             plant.min_clearance()
-    return steps / (time.perf_counter() - start)
+    return steps / (time.process_time() - start)
 
 
 def per_call(plant: Plant, bare: Plant, steps: int) -> dict[str, float]:
@@ -68,10 +77,46 @@ def per_call(plant: Plant, bare: Plant, steps: int) -> dict[str, float]:
 def bare_loop(plant: Plant, steps: int) -> float:
     client = plant.client
     step_simulation = pb.stepSimulation
-    start = time.perf_counter()
+    start = time.process_time()
     for _ in range(steps):
         step_simulation(physicsClientId=client)
-    return steps / (time.perf_counter() - start)
+    return steps / (time.process_time() - start)
+
+
+def record_calls(plant: Plant, steps: int) -> list[list[tuple]]:
+    """The pybullet calls :func:`plant_loop` makes in ``steps`` steps, step by step: for each
+    physics step (from its ``stepSimulation`` up to the next), ``(function, args, kwargs)``."""
+    calls: list[list[tuple]] = []
+    names = [name for name in dir(pb) if callable(getattr(pb, name)) and not name.startswith("_")]
+    originals = {name: getattr(pb, name) for name in names}
+
+    def recorder(name):
+        function = originals[name]
+
+        def record(*args, **kwargs):
+            if name == "stepSimulation":
+                calls.append([])
+            calls[-1].append((function, args, kwargs))
+            return function(*args, **kwargs)
+        return record
+
+    try:
+        for name in names:
+            setattr(pb, name, recorder(name))
+        plant_loop(plant, steps)
+    finally:
+        for name, function in originals.items():
+            setattr(pb, name, function)
+    return calls
+
+
+def replay_loop(calls: list[list[tuple]]) -> float:
+    """Steps per processor second of the recorded calls made again, and nothing else."""
+    start = time.process_time()
+    for step in calls:
+        for function, args, kwargs in step:
+            function(*args, **kwargs)
+    return len(calls) / (time.process_time() - start)
 
 
 def main() -> None:
@@ -89,19 +134,28 @@ def main() -> None:
         bare._apply_motors()
         plant_loop(ours, 240)  # warm up both
         bare_loop(bare, 240)
-        plant_rates, bare_rates = [], []
+        calls = record_calls(ours, args.steps)
+        plant_rates, bare_rates, replay_rates, replay_bare_rates = [], [], [], []
         for _ in range(args.rounds):
             plant_rates.append(plant_loop(ours, args.steps))
             bare_rates.append(bare_loop(bare, args.steps))
+            replay_rates.append(replay_loop(calls))
+            replay_bare_rates.append(bare_loop(bare, args.steps))
         parts = per_call(ours, bare, args.steps)
     plant_rate, bare_rate = statistics.median(plant_rates), statistics.median(bare_rates)
     ratios = [p / b for p, b in zip(plant_rates, bare_rates)]
+    replay_ratios = [p / b for p, b in zip(replay_rates, replay_bare_rates)]
+    per_step = collections.Counter(function.__name__ for step in calls for function, *_ in step)
     figures = {
         "plant_steps_per_s": round(plant_rate),
         "bare_pybullet_steps_per_s": round(bare_rate),
         "ratio_plant_to_bare": round(statistics.median(ratios), 3),
         "ratio_min": round(min(ratios), 3),
         "ratio_max": round(max(ratios), 3),
+        "ratio_pybullet_calls_to_bare": round(statistics.median(replay_ratios), 3),
+        "ratio_pybullet_calls_min": round(min(replay_ratios), 3),
+        "ratio_pybullet_calls_max": round(max(replay_ratios), 3),
+        "pybullet_calls_per_step": {name: round(count / len(calls), 3) for name, count in per_step.items()},
         "real_time_factor_plant": round(plant_rate / 240, 1),
         "per_call_us": parts,
         "steps_per_round": args.steps,
@@ -111,6 +165,9 @@ def main() -> None:
     print(f"bare pybullet loop: {bare_rate:,.0f} steps/s")
     print(f"ratio plant/bare:   {figures['ratio_plant_to_bare']:.3f} "
           f"(rounds from {figures['ratio_min']:.3f} to {figures['ratio_max']:.3f})")
+    print(f"its pybullet calls alone/bare: {figures['ratio_pybullet_calls_to_bare']:.3f} "
+          f"(rounds from {figures['ratio_pybullet_calls_min']:.3f} to "
+          f"{figures['ratio_pybullet_calls_max']:.3f})")
     print("per call between steps (µs): " + ", ".join(f"{name} {us:.1f}" for name, us in parts.items()))
     print(json.dumps(figures))
 
