@@ -10,6 +10,7 @@ from wheelchair_sim.nodes.base import RunContext
 from wheelchair_sim.nodes.mavlink_gateway import MavlinkGateway, MavlinkGatewayConfig
 from wheelchair_sim.protocol import Receiver
 from wheelchair_sim.protocol.messages import Joystick
+from wheelchair_sim.teleoperation.inbox import Drop
 from wheelchair_sim.teleoperation.mavlink import dialect, endpoint, sign
 from wheelchair_sim.teleoperation.signing import key_from_text
 
@@ -198,3 +199,53 @@ def test_a_key_file_that_cannot_be_read_is_a_config_error_naming_it(tmp_path):
     config = MavlinkGatewayConfig(signing={"key_file": str(tmp_path / "missing.key")})
     with pytest.raises(ConfigError, match="missing.key"):
         MavlinkGateway("gateway", 10, RunContext(Clock()), config)
+
+
+def replies(link, kind):
+    """The messages of ``kind`` in what the gateway sent its GCS (decoded as a GCS would)."""
+    gcs = endpoint(255, 190)
+    found = []
+    for datagram in link.sent:
+        for message in gcs.parse_buffer(datagram) or []:
+            if message.get_type() == kind:
+                found.append(message)
+    link.sent.clear()
+    return found
+
+
+def test_a_gcs_reads_the_gateways_parameters_and_cannot_change_them(monkeypatch, tmp_path):
+    """QGroundControl and MAVProxy fetch parameters on connecting: the list comes whole (index
+    and count), one reads by id or by index, a write is refused with the value as it stays, an
+    unknown one is not answered; the failsafe's timeout is unchanged and the stick neutral."""
+    gateway, link, clock = gateway_with(monkeypatch, tmp_path, key=None)
+    genuine, packets = client()
+    genuine.param_request_list_send(1, 0)
+    link.queued += packets
+    packets.clear()
+    tick(gateway, clock)
+    listed = replies(link, "PARAM_VALUE")
+    count = len(gateway.parameters)
+    assert count >= 8 and [m.param_index for m in listed] == list(range(count))
+    assert {m.param_count for m in listed} == {count}
+    values = {m.param_id: m.param_value for m in listed}
+    assert values["TELEOP_TIMEOUT"] == pytest.approx(0.5) and values["GCS_SYSID"] == 255
+    assert values["CAN_NODE_ID"] == 10 and values["RC_FWD_CH"] == 3
+
+    genuine.param_request_read_send(1, 1, b"RC_TURN_CH", -1)
+    genuine.param_request_read_send(1, 1, b"", 0)
+    genuine.param_set_send(1, 1, b"TELEOP_TIMEOUT", 5.0, dialect.MAV_PARAM_TYPE_REAL32)
+    genuine.param_request_read_send(1, 1, b"NO_SUCH_PARAM", -1)
+    genuine.param_request_read_send(1, 1, b"", count)
+    genuine.param_set_send(1, 1, b"NO_SUCH_PARAM", 1.0, dialect.MAV_PARAM_TYPE_REAL32)
+    genuine.param_request_read_send(7, 1, b"RC_TURN_CH", -1)  # another vehicle's
+    genuine.manual_control_send(1, 32767, 0, 0, 32767, 0)
+    link.queued += packets
+    packets.clear()
+    tick(gateway, clock)
+    answered = [(m.param_id, m.param_index, round(m.param_value, 3)) for m in replies(link, "PARAM_VALUE")]
+    assert answered == [("RC_TURN_CH", 4, 1.0), ("TELEOP_TIMEOUT", 0, 0.5), ("TELEOP_TIMEOUT", 0, 0.5)]
+    assert gateway.config.timeout == 0.5
+    assert gateway.params == {"listed": 1, "read": 2, "set_refused": 1, "unknown": 3}
+    assert gateway.inbox.dropped[Drop.NOT_FOR_US] == 1
+    assert set(sticks_sent(gateway)) <= {(0, 0)}
+    assert gateway.stats.handler_errors == gateway.stats.task_errors == 0

@@ -12,6 +12,7 @@ component 1``) to one ground station over UDP (real time) or to a scripted stand
 (disarmed, the stick sent is neutral; arming is refused while the GCS's stick is pushed),
 ``MAV_CMD_DO_FLIGHTTERMINATION`` (param1 1) is the emergency stop: one ESTOP (reason
 OPERATOR) on the bus and the gateway disarms; each command is answered with COMMAND_ACK.
+The parameter protocol shows the gateway's settings, read-only (:func:`gcs_parameters`).
 Datagrams that are garbage, MAVLink 1, from another system id, aimed at another vehicle, out
 of range or, with a key, unsigned, badly signed or replayed are dropped and counted
 (``teleoperation.inbox``); none of them is a control message, so none moves the chair.
@@ -41,6 +42,7 @@ locked out.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import ClassVar
 
 import pydantic
@@ -112,6 +114,17 @@ class MavlinkGatewayConfig(StrictConfig):
         return self
 
 
+def gcs_parameters(config: MavlinkGatewayConfig, node_id: int) -> tuple[tuple[str, float], ...]:
+    """What a GCS sees as the gateway's parameters (MAVLink's 16-character ids, REAL32 values),
+    in index order: its settings, read-only (docs/teleoperation.md)."""
+    rc, rates = config.rc_channels, config.telemetry
+    return (("TELEOP_TIMEOUT", config.timeout), ("GCS_SYSID", config.gcs_system_id or 0),
+            ("CAN_NODE_ID", node_id), ("RC_FWD_CH", rc.forward_channel), ("RC_TURN_CH", rc.turn_channel),
+            ("RC_TRIM", rc.trim), ("RC_SPAN", rc.span), ("TELEM_POS_HZ", rates.position),
+            ("TELEM_ATT_HZ", rates.attitude), ("TELEM_SYS_HZ", rates.sys_status),
+            ("TELEM_LINK_HZ", rates.link_health))
+
+
 def stopping_distance(profile: DriveProfile, timeout: float, period: float = 0.01) -> float:
     """m a chair at the profile's top speed covers after its GCS falls silent: at full speed
     for the ``timeout`` plus two periods (the gateway's and the controller's), then slowing
@@ -173,6 +186,8 @@ class MavlinkGateway(Node):
         self.held_back = 0  # periods sent neutral while armed, waiting for the GCS's neutral
         self.estops = 0
         self.acks: dict[str, int] = {}
+        self.parameters = gcs_parameters(c, node_id)
+        self.params = {"listed": 0, "read": 0, "set_refused": 0, "unknown": 0}
         self._now = self.clock()
         self._status: Status | None = None
         self._poses = PosePairing()
@@ -225,6 +240,9 @@ class MavlinkGateway(Node):
         elif kind == "COMMAND_LONG":
             if self._for_us(message):
                 self._command(message)
+        elif kind in ("PARAM_REQUEST_LIST", "PARAM_REQUEST_READ", "PARAM_SET"):
+            if self._for_us(message):
+                self._parameter(kind, message)
 
     def _for_us(self, message) -> bool:
         if message.target_system == VEHICLE_SYSTEM and message.target_component in (0, VEHICLE_COMPONENT):
@@ -266,6 +284,36 @@ class MavlinkGateway(Node):
         name = d.enums["MAV_RESULT"][result].name
         self.acks[name] = self.acks.get(name, 0) + 1
         self.mav.command_ack_send(command, result, 0, 0, message.get_srcSystem(), message.get_srcComponent())
+
+    def _parameter(self, kind: str, message) -> None:
+        """MAVLink's parameter protocol, read-only: PARAM_REQUEST_LIST is answered with every
+        parameter as PARAM_VALUE (its index and the count), PARAM_REQUEST_READ with the one
+        named (by index, or by id when the index is -1), and PARAM_SET with the value as it
+        stays, as the protocol has a component refuse a write. A parameter that does not exist
+        is not answered (the protocol's way), only counted. The gateway's settings come from
+        the scenario; a GCS cannot change its timeout or its maps under a moving chair."""
+        names = [name for name, _ in self.parameters]
+        if kind == "PARAM_REQUEST_LIST":
+            self.params["listed"] += 1
+            indices: Sequence[int] = range(len(names))
+        else:
+            index = message.param_index if kind == "PARAM_REQUEST_READ" else -1
+            if index < 0:
+                index = names.index(message.param_id) if message.param_id in names else len(names)
+            if index >= len(names):
+                self.params["unknown"] += 1
+                return
+            indices = (index,)
+            if kind == "PARAM_SET":
+                self.params["set_refused"] += 1
+                self._log_once("param set", f"PARAM_SET {message.param_id} refused: the gateway's "
+                                            "parameters are read-only (set them in the scenario)")
+            else:
+                self.params["read"] += 1
+        for index in indices:
+            name, value = self.parameters[index]
+            self.mav.param_value_send(name.encode("ascii"), value, dialect.MAV_PARAM_TYPE_REAL32,
+                                      len(names), index)
 
     def _arm(self) -> int:
         stick = self.gcs_stick
@@ -411,6 +459,7 @@ class MavlinkGateway(Node):
                    "key_fingerprint": signing.fingerprint(self.key) if self.key else None,
                    "stale_events": self.stale_events, "held_back": self.held_back,
                    "estops": self.estops, "acks": dict(sorted(self.acks.items())),
+                   "params": dict(self.params),
                    "mavlink": self.inbox.summary()}
         if isinstance(self.link, links.ScriptedGcs):
             gateway["gcs"] = self.link.summary()
