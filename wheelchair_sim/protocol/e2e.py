@@ -30,6 +30,7 @@ def _table(polynomial: int) -> tuple[int, ...]:
 
 
 _TABLE = _table(POLYNOMIAL)
+TABLE = _TABLE  #: the CRC's byte table, for a caller that runs the loop itself (``link``)
 
 
 def crc8_sae_j1850(data: bytes, initial: int = INITIAL, final_xor: int = FINAL_XOR) -> int:
@@ -41,10 +42,20 @@ def crc8_sae_j1850(data: bytes, initial: int = INITIAL, final_xor: int = FINAL_X
     return crc ^ final_xor
 
 
+def data_id_crc(data_id: int) -> int:
+    """The CRC's state after the data id (low byte, high byte), where the payload's bytes go on."""
+    crc = _TABLE[INITIAL ^ (data_id & 0xFF)]
+    return _TABLE[crc ^ ((data_id >> 8) & 0xFF)]
+
+
 def frame_crc(data_id: int, payload_without_crc: bytes) -> int:
     """The CRC a frame carries: J1850 over the data id (low byte, high byte) and the payload."""
-    crc = _TABLE[INITIAL ^ (data_id & 0xFF)]
-    crc = _TABLE[crc ^ ((data_id >> 8) & 0xFF)]
+    return payload_crc(data_id_crc(data_id), payload_without_crc)
+
+
+def payload_crc(state: int, payload_without_crc: bytes) -> int:
+    """The CRC from ``state`` (``data_id_crc``) over the payload's bytes, final XOR applied."""
+    crc = state
     table = _TABLE
     for byte in payload_without_crc:
         crc = table[crc ^ byte]

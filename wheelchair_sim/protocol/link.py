@@ -23,6 +23,7 @@ import collections
 import dataclasses
 import enum
 import math
+import typing
 from collections.abc import Callable
 
 import can
@@ -36,6 +37,7 @@ from .settings import ProtocolSettings
 
 Clock = Callable[[], float]
 _SYNC = FreshnessSync.MESSAGE
+_CRC_TABLE, _CRC_FINAL_XOR = e2e.TABLE, e2e.FINAL_XOR
 
 
 class Reason(enum.Enum):
@@ -52,9 +54,9 @@ class Reason(enum.Enum):
     NAN = "NaN"
 
 
-@dataclasses.dataclass(frozen=True, slots=True)
-class Received:
-    """A good frame: its typed message, the sending node and when it arrived."""
+class Received(typing.NamedTuple):
+    """A good frame: its typed message, the sending node and when it arrived (a named tuple:
+    one is made for every good frame, at a third of a frozen dataclass's cost)."""
 
     message: object
     node_id: int
@@ -101,6 +103,7 @@ class Transmitter:
         self._catalog = catalog or dbc.default_catalog()
         self._start = freshness_start
         self._next: dict[int, int] = {}  # function code -> freshness value of the next frame
+        self._plans: dict[type, tuple] = {}  # typed-message class -> what ``frame`` reads (``_plan``)
         self.sync_period = sync_period
         self._last_sync: float | None = None
         # Every node may have to send ESTOP, so receivers must know its freshness beforehand.
@@ -117,28 +120,48 @@ class Transmitter:
 
     def frame(self, message, timestamp: float = 0.0) -> Frame:
         """The frame for ``message`` (a typed message from ``messages``)."""
-        spec = self._catalog.by_class[type(message)]
-        values = spec.values(message)
+        plan = self._plans.get(message.__class__) or self._plan(type(message))
+        spec, values_of, encode, code, command_link, can_id, mac, crc_start = plan
+        values = values_of(message)
         try:
             if spec.counter is not None:
-                freshness = self._next.get(spec.function_code, self._start)
-                bits = spec.encode(*values, freshness & 0xF)  # crc and mac zero
-                self._next[spec.function_code] = freshness + 1
-                if spec.authenticated:
-                    self._command_links.add(CommandLink(spec.function_code))
+                freshness = self._next.get(code, self._start)
+                bits = encode(*values, freshness & 0xF)  # crc and mac zero
+                self._next[code] = freshness + 1
+                if command_link is not None:
+                    self._command_links.add(command_link())
             else:  # SECOC_SYNC: its freshness is the value it carries
                 freshness = message.freshness_high << secoc.TRUNCATED_BITS
-                bits = spec.encode(*values)
+                bits = encode(*values)
         except Exception:  # a value out of its DBC range, not a number, or too wide for its bits
             raise self._encode_error(spec, values) from None
-        can_id = (spec.function_code << dbc.FUNCTION_SHIFT) | self.node_id
-        if spec.mac is not None and self._key is not None:
+        if mac is not None:
             unprotected = bits.to_bytes(spec.length, "little")
-            bits = spec.mac.put(bits, self._key.mac(secoc.mac_input(can_id, freshness, unprotected), spec.mac.length))
+            bits = mac.put(bits, self._key.mac(secoc.mac_input(can_id, freshness, unprotected), mac.length))
         data = bits.to_bytes(spec.length, "little")
-        if spec.crc is not None:  # byte 0, over the rest
-            data = bytes((e2e.frame_crc(spec.data_id(self.node_id), data[1:]),)) + data[1:]
+        if crc_start is not None:  # byte 0, over the rest (e2e.frame_crc, the data id's part once)
+            rest = data[1:]
+            crc = crc_start
+            table = _CRC_TABLE
+            for byte in rest:
+                crc = table[crc ^ byte]
+            data = bytes((crc ^ _CRC_FINAL_XOR,)) + rest
         return Frame(can_id, data, timestamp)
+
+    def _plan(self, cls: type) -> tuple:
+        """What :meth:`frame` reads for a message class, looked up once: its spec, the spec's
+        ``values`` and ``encode``, function code, command link (a function giving it, or None:
+        not authenticated), identifier, MAC field (None: none, or no key) and the CRC's state
+        after the data id (None: no CRC)."""
+        spec = self._catalog.by_class[cls]
+        code = spec.function_code
+        plan = self._plans[cls] = (
+            spec, spec.values, spec.encode, code,
+            (lambda: CommandLink(code)) if spec.authenticated else None,
+            (code << dbc.FUNCTION_SHIFT) | self.node_id,
+            spec.mac if self._key is not None else None,
+            None if spec.crc is None else e2e.data_id_crc(spec.data_id(self.node_id)))
+        return plan
 
     @staticmethod
     def _encode_error(spec: dbc.MessageSpec, values: tuple) -> EncodeError:
@@ -180,6 +203,14 @@ class Transmitter:
 @dataclasses.dataclass(slots=True)
 class _Link:
     monitor: LinkMonitor
+    spec: dbc.MessageSpec
+    node_id: int
+    # What the decode path reads of the spec and the settings, looked up once per link:
+    crc_start: int | None  # the CRC over the data id (``e2e.data_id_crc``); None: no CRC
+    counter_shift: int | None  # where the 4-bit counter is; None: SECOC_SYNC, which has none
+    by_freshness: bool  # an authenticated message on a keyed receiver (the MAC checks it)
+    sync: bool  # a SECOC_SYNC on a keyed receiver (its MAC checked and its link moved)
+    lost_after: float  # the monitor's ``timeouts.lost_after``
     last_counter: int | None = None  # unauthenticated links
     # Authenticated links with a key: the last freshness accepted, and a sync's floor.
     freshness: secoc.FreshnessWindow = dataclasses.field(default_factory=secoc.FreshnessWindow)
@@ -203,6 +234,7 @@ class Receiver:
         self._resync_after = self.settings.resync_after
         self._latency = self.settings.latency_from_timestamps
         self._links: dict[tuple[int, int], _Link] = {}
+        self._by_id: dict[int, _Link] = {}  # the same links by the identifier they come on
         self.rejections: collections.Counter = collections.Counter()  # Reason -> count, all links
         self.received = 0
 
@@ -231,10 +263,26 @@ class Receiver:
         key = (node_id, spec.function_code)
         link = self._links.get(key)
         if link is None:
-            monitor = LinkMonitor(node_id, spec.name, self._clock, self.timeouts(spec), spec.cycle_time,
+            timeouts = self.timeouts(spec)
+            monitor = LinkMonitor(node_id, spec.name, self._clock, timeouts, spec.cycle_time,
                                   self.settings.bad_mac_alarm)
-            link = self._links[key] = _Link(monitor)
+            keyed = self._key is not None
+            link = self._links[key] = self._by_id[dbc.frame_id(spec.function_code, node_id)] = _Link(
+                monitor, spec, node_id,
+                crc_start=None if spec.crc is None else e2e.data_id_crc(spec.data_id(node_id)),
+                counter_shift=None if spec.counter is None else spec.counter.start,
+                by_freshness=spec.authenticated and keyed, sync=spec.name == _SYNC and keyed,
+                lost_after=timeouts.lost_after)
         return link
+
+    def _link_for(self, can_id: int) -> _Link | None:
+        """The link of a base-format identifier (made now if never heard), None if the
+        identifier is no message of the catalogue's or names no node."""
+        function_code, node_id = dbc.split_frame_id(can_id)
+        spec = None if can_id >> 11 else self._catalog.by_function_code[function_code]
+        if spec is None or node_id == 0:
+            return None
+        return self._link(node_id, spec)
 
     # -- the decode path ---------------------------------------------------------------------
     def receive(self, frame: can.Message | Frame) -> Received | Rejected:
@@ -247,43 +295,61 @@ class Receiver:
 
     def _receive(self, frame: can.Message | Frame) -> Received | Rejected:
         can_id = frame.arbitration_id
-        if frame.is_error_frame or frame.is_remote_frame or frame.is_fd:
-            return self._reject(Reason.NOT_DATA_FRAME, can_id, None, None)
-        function_code, node_id = dbc.split_frame_id(can_id)
-        spec = None if frame.is_extended_id or can_id >> 11 else self._catalog.by_function_code[function_code]
-        if spec is None or node_id == 0:
-            return self._reject(Reason.UNKNOWN_ID, can_id, None, None)
-        link = self._link(node_id, spec)
         data = frame.data
-        if len(data) != spec.length or frame.dlc != spec.length:
-            return self._reject(Reason.WRONG_LENGTH, can_id, node_id, spec, link, f"{len(data)} bytes")
+        if frame.__class__ is not Frame:  # a Frame is a classic base-format data frame
+            if frame.is_error_frame or frame.is_remote_frame or frame.is_fd:
+                return self._reject(Reason.NOT_DATA_FRAME, can_id, None, None)
+            if frame.is_extended_id:
+                return self._reject(Reason.UNKNOWN_ID, can_id, None, None)
+            dlc = frame.dlc
+        else:
+            dlc = len(data)
+        link = self._by_id.get(can_id)
+        if link is None:
+            link = self._link_for(can_id)
+            if link is None:
+                return self._reject(Reason.UNKNOWN_ID, can_id, None, None)
+        spec = link.spec
+        length = spec.length
+        if len(data) != length or dlc != length:
+            return self._reject(Reason.WRONG_LENGTH, can_id, link.node_id, spec, link, f"{len(data)} bytes")
         bits = int.from_bytes(data, "little")
-        if spec.crc is not None and data[0] != e2e.frame_crc(spec.data_id(node_id), data[1:]):
-            return self._reject(Reason.BAD_CRC, can_id, node_id, spec, link)
+        crc = link.crc_start
+        if crc is not None:  # e2e.frame_crc, from the data id's part computed once per link
+            table = _CRC_TABLE
+            for byte in data[1:]:
+                crc = table[crc ^ byte]
+            if data[0] != crc ^ _CRC_FINAL_XOR:
+                return self._reject(Reason.BAD_CRC, can_id, link.node_id, spec, link)
         lost = 0
         counter = None
-        if spec.counter is not None:  # every message but SECOC_SYNC, whose freshness it carries
-            counter = spec.counter.get(bits)
-            if spec.authenticated and self._key is not None:
-                result = self._check_freshness(spec, can_id, node_id, link, counter, bits)
+        shift = link.counter_shift
+        if shift is not None:  # every message but SECOC_SYNC, whose freshness it carries
+            counter = (bits >> shift) & 0xF
+            if link.by_freshness:
+                result = self._check_freshness(spec, can_id, link.node_id, link, counter, bits)
             else:
-                result = self._check_counter(spec, can_id, node_id, link, counter)
-            if isinstance(result, Rejected):
+                # s since the link's last good frame (read once: the clock is the frame's)
+                last_good = link.monitor.last_good
+                age = None if last_good is None else self._clock() - last_good
+                result = self._check_counter(spec, can_id, link.node_id, link, counter, age)
+            if result.__class__ is Rejected:
                 return result
             lost = result
         try:
             values = spec.decode(bits)
         except OutOfLimits:
             reason, detail = self._check_values(spec, spec.decode_unchecked(bits)) or (Reason.OUT_OF_RANGE, "")
-            return self._reject(reason, can_id, node_id, spec, link, detail)
+            return self._reject(reason, can_id, link.node_id, spec, link, detail)
         message = spec.typed(values)
-        if spec.name == _SYNC and self._key is not None:
-            refused = self._apply_sync(message, spec, can_id, node_id, link, bits)
+        if link.sync:
+            refused = self._apply_sync(message, spec, can_id, link.node_id, link, bits)
             if refused is not None:
                 return refused
-        link.monitor.record_good(lost, frame.timestamp if self._latency else None)
+        timestamp = frame.timestamp
+        link.monitor.record_good(lost, timestamp if self._latency else None)
         self.received += 1
-        return Received(message, node_id, can_id, frame.timestamp, counter, lost)
+        return Received(message, link.node_id, can_id, timestamp, counter, lost)
 
     def _window(self, spec: dbc.MessageSpec, link: _Link, age: float | None) -> int:
         """The largest counter step the link's age explains as loss: frames the sender has
@@ -292,19 +358,18 @@ class Receiver:
         no such clock: any step of the counter (1..15) is taken."""
         if spec.cycle_time is None:
             return 15
-        age = min(age or 0.0, link.monitor.timeouts.lost_after)
+        age = min(age or 0.0, link.lost_after)
         return max(self._max_jump, math.floor(age / spec.cycle_time + self._slack))
 
-    def _check_counter(self, spec, can_id, node_id, link: _Link, counter: int) -> int | Rejected:
+    def _check_counter(self, spec, can_id, node_id, link: _Link, counter: int, age: float | None) -> int | Rejected:
         """Lost frames before this one, or the rejection (E2E profile 1 sequence check, with
-        the window widened by the link's age: a jump that the time since the last good frame
-        explains is loss, not a replay)."""
+        the window widened by ``age``, the link's: a jump that the time since the last good
+        frame explains is loss, not a replay)."""
         last = link.last_counter
-        age = link.monitor.age  # s since the last good frame (read once: the clock is the frame's)
-        if last is None or age is None or age >= link.monitor.timeouts.lost_after:
+        if last is None or age is None or age >= link.lost_after:
             link.last_counter, link.candidate = counter, None  # first frame, or first after the link was lost
             return 0
-        step = e2e.counter_delta(counter, last)
+        step = (counter - last) % e2e.COUNTER_MODULUS  # e2e.counter_delta
         window = self._window(spec, link, age)
         if step == 0 and window < e2e.COUNTER_MODULUS:
             return self._reject(Reason.REPLAYED, can_id, node_id, spec, link, f"counter {counter} again")
@@ -339,7 +404,7 @@ class Receiver:
         verdict = link.freshness.admit(
             counter, lambda freshness: self._mac_ok(spec, can_id, freshness, bits),
             max_step=self._window(spec, link, age), max_jump=self._max_jump,
-            link_lost=age is not None and age >= link.monitor.timeouts.lost_after)
+            link_lost=age is not None and age >= link.lost_after)
         if isinstance(verdict, secoc.Refused):
             return self._reject(Reason[verdict.refusal.name], can_id, node_id, spec, link, verdict.detail)
         if verdict.resync:

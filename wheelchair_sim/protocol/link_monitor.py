@@ -67,14 +67,19 @@ class LinkMonitor:
 
     def record_good(self, lost: int = 0, sent_at: float | None = None) -> None:
         now = self._clock()
-        if self.last_good is not None:
-            gap = now - self.last_good
-            self.max_gap = max(self.max_gap, gap)
-            if self.period is not None:
-                self.jitter += (abs(gap - self.period * (1 + lost)) - self.jitter) * self.JITTER_GAIN
+        last_good = self.last_good
+        if last_good is not None:
+            gap = now - last_good
+            if gap > self.max_gap:  # max(), as a comparison (a NaN gap never counts)
+                self.max_gap = gap
+            period = self.period
+            if period is not None:
+                jitter = self.jitter
+                self.jitter = jitter + (abs(gap - period * (1 + lost)) - jitter) * self.JITTER_GAIN
         if sent_at is not None:
-            self.latency = now - sent_at
-            self.max_latency = max(self.max_latency, self.latency)
+            self.latency = latency = now - sent_at
+            if latency > self.max_latency:
+                self.max_latency = latency
         self.last_good = now
         self.received += 1
         self.lost += lost
