@@ -52,6 +52,7 @@ from ..plant.world import World
 
 Clock = Callable[[], float]
 log = logging.getLogger(__name__)
+_NODE_MASK = dbc.NODE_MASK
 
 
 @dataclass(frozen=True)
@@ -215,7 +216,7 @@ class Node:
 
         A frame with this node's own id is its own, looped back by the bus (udp_multicast
         does that): it is counted in ``stats.echoes`` and not decoded (None)."""
-        if frame.arbitration_id & dbc.NODE_MASK == self.node_id and not frame.is_extended_id:
+        if frame.arbitration_id & _NODE_MASK == self.node_id and not frame.is_extended_id:
             self.stats.echoes += 1
             return None
         result = self.receiver.receive(frame)
@@ -240,21 +241,25 @@ class Node:
     def run_due(self) -> None:
         """Run every task due by now, in order of due time then registration. Never raises."""
         now = self.clock()
-        due = self._due
-        while due[0][0] <= now + 1e-9:
-            due_at, order, task = heapq.heappop(due)
+        due, stats, heappop, heappush = self._due, self.stats, heapq.heappop, heapq.heappush
+        until = now + 1e-9
+        while due[0][0] <= until:
+            due_at, order, task = heappop(due)
             late = now - due_at
-            if late > self.stats.max_lateness:
-                self.stats.max_lateness = late
-            task.runs += 1
-            if task.next_due <= now - task.catch_up - task.period:
+            if late > stats.max_lateness:
+                stats.max_lateness = late
+            task.runs = runs = task.runs + 1
+            period = task.period
+            next_due = task.start + runs * period  # task.next_due
+            if next_due <= now - task.catch_up - period:
                 # too far behind to make up: skip to at most ``catch_up`` of backlog
                 skip_to = math.floor((now - task.catch_up - task.start) / task.period) + 1
                 missed = skip_to - task.runs
                 self.stats.missed_deadlines += missed
                 self.stats.missed_by_task[task.name] = self.stats.missed_by_task.get(task.name, 0) + missed
                 task.runs = skip_to
-            heapq.heappush(due, (task.next_due, order, task))
+                next_due = task.next_due
+            heappush(due, (next_due, order, task))
             try:
                 task.action()
             except Exception as error:

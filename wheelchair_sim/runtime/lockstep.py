@@ -45,7 +45,9 @@ from .recorder import RunRecorder
 from .scenario import LoadedScenario
 from .wire import wire_time
 
-_FRAME_DONE, _TASK, _ARBITRATE = 0, 1, 2  # event kinds, in the order they run at one instant
+_FRAME_DONE, _TASK = 0, 1  # event kinds, in the order they run at one instant
+# (the wire's arbitration comes after both: it is no event but a flag, acted on once nothing
+# else is due at the instant, see ``LockstepRun.run``)
 #: every link's first SecOC freshness value in a keyed lockstep run: fixed, so that a keyed run
 #: repeats frame for frame too (a real-time node starts from the wall clock instead, see
 #: docs/protocol.md, "Restarts")
@@ -171,6 +173,8 @@ class LockstepRun:
         self._waiting: list = []  # frames waiting for the wire: (id, seq, frame, sender index)
         self._wire_busy_until = 0.0
         self._wire_idle = True
+        #: an arbitration is due at this instant, once every event due at it has run
+        self._arbitrate = False
 
     def add_node(self, node: Node) -> None:
         """Add a node built on this run's context (before :meth:`run`)."""
@@ -187,11 +191,14 @@ class LockstepRun:
     def _collect(self, index: int) -> None:
         """Take a node's outbox onto its impaired link and the bus."""
         node = self.nodes[index]
+        frames = node.take_outbox()
+        if not frames:
+            return
         if not self._impair:  # no impairments in this scenario: straight onto the bus
-            for frame in node.take_outbox():
+            for frame in frames:
                 self._offer(frame, index)
             return
-        for frame in node.take_outbox():
+        for frame in frames:
             link = self._impair.get((node.node_id, frame.arbitration_id >> dbc.FUNCTION_SHIFT))
             link = link or self._impair.get((node.node_id, None))
             if link is None:
@@ -204,12 +211,14 @@ class LockstepRun:
                         self._push(when, _FRAME_DONE, -1, ("enter", impaired, index))
 
     def _offer(self, frame: can.Message, sender: int) -> None:
-        heapq.heappush(self._waiting, (frame.arbitration_id, next(self._sequence), frame, sender))
-        self.bus.queued_max = max(self.bus.queued_max, len(self._waiting))
+        waiting = self._waiting
+        heapq.heappush(waiting, (frame.arbitration_id, next(self._sequence), frame, sender))
+        if len(waiting) > self.bus.queued_max:
+            self.bus.queued_max = len(waiting)
         if self._wire_idle:
             # arbitrate once everything due at this instant has queued its frames
             self._wire_idle = False
-            self._push(self.clock.now, _ARBITRATE, -1)
+            self._arbitrate = True
 
     def _start_transmission(self) -> None:
         """The waiting frame with the lowest identifier takes the wire."""
@@ -219,7 +228,8 @@ class LockstepRun:
         _, _, frame, sender = heapq.heappop(self._waiting)
         duration = wire_time(frame, self.bitrate)
         self.bus.busy_time += duration
-        self._push(self.clock.now + duration, _FRAME_DONE, -1, ("sent", frame, sender))
+        heapq.heappush(self._events, (self.clock.now + duration, _FRAME_DONE, -1, next(self._sequence),
+                                      ("sent", frame, sender)))
 
     def _frame_sent(self, frame: can.Message, sender: int) -> None:
         now = self.clock.now
@@ -227,16 +237,21 @@ class LockstepRun:
         # a node's outbox is the runner's from then on, so it is stamped in place)
         frame.timestamp = now
         code = frame.arbitration_id >> dbc.FUNCTION_SHIFT
-        self.bus.frames += 1
+        bus = self.bus
+        bus.frames += 1
         name = self._names.get(code, "unknown")
-        self.bus.by_message[name] = self.bus.by_message.get(name, 0) + 1
+        by_message = bus.by_message
+        by_message[name] = by_message.get(name, 0) + 1
         if self._record is not None:
             self._record(frame)
-        for index in self._receivers.get(code, ()):
-            if index != sender and now < self._dies_at[index]:
-                self.nodes[index].handle(frame)
-                self._collect(index)
-        self._push(now, _ARBITRATE, -1)  # the next frame: once this instant has queued its own
+        receivers = self._receivers.get(code)
+        if receivers is not None:
+            nodes, dies_at, collect = self.nodes, self._dies_at, self._collect
+            for index in receivers:
+                if index != sender and now < dies_at[index]:
+                    nodes[index].handle(frame)
+                    collect(index)
+        self._arbitrate = True  # the next frame: once this instant has queued its own
 
     # -- running -----------------------------------------------------------------------------
 
@@ -252,24 +267,33 @@ class LockstepRun:
             node.start()
             self._push(node.next_due(), _TASK, index)
         progress = RunProgress(self.loaded.name, until) if self.progress else None
+        events, clock, nodes, dies_at = self._events, self.clock, self.nodes, self._dies_at
+        heappop, heappush, sequence, collect = heapq.heappop, heapq.heappush, self._sequence, self._collect
         try:
-            while self._events and self._events[0][0] <= until:
-                when, kind, index, _, payload = heapq.heappop(self._events)
-                self.clock.now = when
-                if kind == _TASK:
-                    node = self.nodes[index]
-                    if when >= self._dies_at[index]:
-                        node.note("stopped (scenario stop_at)")
-                        continue
-                    node.run_due()
-                    self._collect(index)
-                    self._push(node.next_due(), _TASK, index)
-                elif kind == _ARBITRATE:
+            while True:
+                if self._arbitrate and (not events or events[0][0] > clock.now):
+                    # nothing else is due at this instant: the wire's arbitration (as an event
+                    # it would be the instant's last, so it runs here, and no event is queued)
+                    self._arbitrate = False
                     self._start_transmission()
-                elif payload[0] == "sent":
-                    self._frame_sent(payload[1], payload[2])
-                else:  # a delayed frame leaves its impaired link
-                    self._offer(payload[1], payload[2])
+                    when = clock.now
+                elif events and events[0][0] <= until:
+                    when, kind, index, _, payload = heappop(events)
+                    clock.now = when
+                    if kind == _TASK:
+                        node = nodes[index]
+                        if when >= dies_at[index]:
+                            node.note("stopped (scenario stop_at)")
+                            continue
+                        node.run_due()
+                        collect(index)
+                        heappush(events, (node.next_due(), _TASK, index, next(sequence), None))
+                    elif payload[0] == "sent":
+                        self._frame_sent(payload[1], payload[2])
+                    else:  # a delayed frame leaves its impaired link
+                        self._offer(payload[1], payload[2])
+                else:
+                    break
                 if progress is not None and progress.due():
                     progress.show(when, self.bus.frames)
             self.clock.now = until
