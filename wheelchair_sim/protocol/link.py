@@ -332,7 +332,16 @@ class Receiver:
                 # s since the link's last good frame (read once: the clock is the frame's)
                 last_good = link.monitor.last_good
                 age = None if last_good is None else self._clock() - last_good
-                result = self._check_counter(spec, can_id, link.node_id, link, counter, age)
+                last, cycle_time = link.last_counter, spec.cycle_time
+                # _check_counter's common case in place: a live periodic link, the counter a
+                # step on within the window its age explains (``_window``'s, age below lost_after)
+                if (last is not None and age is not None and age < link.lost_after and cycle_time is not None
+                        and 0 < (step := (counter - last) % e2e.COUNTER_MODULUS)
+                        <= max(self._max_jump, math.floor(age / cycle_time + self._slack)) < e2e.COUNTER_MODULUS):
+                    link.last_counter, link.candidate = counter, None
+                    result = step - 1
+                else:
+                    result = self._check_counter(spec, can_id, link.node_id, link, counter, age)
             if result.__class__ is Rejected:
                 return result
             lost = result
