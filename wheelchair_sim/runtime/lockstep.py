@@ -46,8 +46,10 @@ from .scenario import LoadedScenario
 from .wire import wire_time
 
 _FRAME_DONE, _TASK = 0, 1  # event kinds, in the order they run at one instant
-# (the wire's arbitration comes after both: it is no event but a flag, acted on once nothing
-# else is due at the instant, see ``LockstepRun.run``)
+# The events are a heap of (time, kind, node index or -1, sequence, payload). Two are kept
+# out of it, in the place the heap would give them: the frame on the wire (one at a time,
+# its end an event of kind _FRAME_DONE beside the heap), and the wire's arbitration (a flag,
+# acted on once nothing else is due at the instant, where its event would have come last).
 #: every link's first SecOC freshness value in a keyed lockstep run: fixed, so that a keyed run
 #: repeats frame for frame too (a real-time node starts from the wall clock instead, see
 #: docs/protocol.md, "Restarts")
@@ -175,6 +177,9 @@ class LockstepRun:
         self._wire_idle = True
         #: an arbitration is due at this instant, once every event due at it has run
         self._arbitrate = False
+        #: the frame on the wire: the event of its end, (time, _FRAME_DONE, -1, sequence,
+        #: frame, sender index), or None
+        self._on_wire: tuple | None = None
 
     def add_node(self, node: Node) -> None:
         """Add a node built on this run's context (before :meth:`run`)."""
@@ -228,8 +233,7 @@ class LockstepRun:
         _, _, frame, sender = heapq.heappop(self._waiting)
         duration = wire_time(frame, self.bitrate)
         self.bus.busy_time += duration
-        heapq.heappush(self._events, (self.clock.now + duration, _FRAME_DONE, -1, next(self._sequence),
-                                      ("sent", frame, sender)))
+        self._on_wire = (self.clock.now + duration, _FRAME_DONE, -1, next(self._sequence), frame, sender)
 
     def _frame_sent(self, frame: can.Message, sender: int) -> None:
         now = self.clock.now
@@ -271,12 +275,18 @@ class LockstepRun:
         heappop, heappush, sequence, collect = heapq.heappop, heapq.heappush, self._sequence, self._collect
         try:
             while True:
+                wire = self._on_wire
                 if self._arbitrate and (not events or events[0][0] > clock.now):
                     # nothing else is due at this instant: the wire's arbitration (as an event
                     # it would be the instant's last, so it runs here, and no event is queued)
                     self._arbitrate = False
                     self._start_transmission()
                     when = clock.now
+                elif wire is not None and (not events or wire < events[0]) and wire[0] <= until:
+                    # the frame on the wire ends before any event of the heap
+                    self._on_wire = None
+                    clock.now = when = wire[0]
+                    self._frame_sent(wire[4], wire[5])
                 elif events and events[0][0] <= until:
                     when, kind, index, _, payload = heappop(events)
                     clock.now = when
@@ -288,8 +298,6 @@ class LockstepRun:
                         node.run_due()
                         collect(index)
                         heappush(events, (node.next_due(), _TASK, index, next(sequence), None))
-                    elif payload[0] == "sent":
-                        self._frame_sent(payload[1], payload[2])
                     else:  # a delayed frame leaves its impaired link
                         self._offer(payload[1], payload[2])
                 else:
@@ -313,10 +321,9 @@ class LockstepRun:
 
     def _unsent(self) -> dict[str, int]:
         """Frames still in the runner at the end: counted, so that none vanishes unreported."""
-        pending = [event[4][0] for event in self._events
-                   if event[1] == _FRAME_DONE and event[4] is not None]
-        return {"waiting_for_wire": len(self._waiting), "on_wire": pending.count("sent"),
-                "delayed_by_impairment": pending.count("enter")}
+        delayed = sum(1 for event in self._events if event[1] == _FRAME_DONE)
+        return {"waiting_for_wire": len(self._waiting), "on_wire": int(self._on_wire is not None),
+                "delayed_by_impairment": delayed}
 
     def close(self) -> None:
         for node in self.nodes:
