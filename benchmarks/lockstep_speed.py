@@ -6,7 +6,9 @@ joystick and all their bus traffic: heartbeats, WHEEL_CMD, JOYSTICK, WHEEL_ODOM 
 or another shipped scenario (``--scenario paper_obstacle``: the estimator and the navigation
 controller too). The baseline: a bare ``Plant`` in the same world stepping the same time
 through the same wheel set-points (those the plant node applied, replayed at 20 Hz), in the
-same process. Rounds alternate and medians are reported (noisy machines).
+same process. Rounds alternate and medians are reported (noisy machines), of wall time and
+of processor time (``time.process_time``, which other processes on a shared machine move
+less: ``stack_process_s``, ``cost_ratio_process_time``).
 
 Then one more run, timed per stage, gives where the stack's time goes: ``physics``
 (``Plant.step``), ``sensors`` (encoders, IMU, contacts, clearances), ``encode``
@@ -102,23 +104,25 @@ def _node_classes():
 
 
 def lockstep(scenario: str, seconds: float, folder: str):
+    """Wall and processor seconds of one run, its frames and the plant's set-points."""
     loaded = load_scenario(scenario, duration=seconds)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     result = run_scenario(loaded, folder)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     # the set-points the plant applied, to drive the bare plant through the same motion
     schedule = [(s.truth.time, s.set_points) for s in result.node("plant").truth]
-    return wall, result.bus.frames, schedule
+    return wall, cpu, result.bus.frames, schedule
 
 
-def bare(scenario: str, seconds: float, schedule) -> float:
+def bare(scenario: str, seconds: float, schedule) -> tuple[float, float]:
+    """Wall and processor seconds of the bare plant through ``schedule``."""
     loaded = load_scenario(scenario)
     with Plant(loaded.world) as plant:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         for (when, set_points), (until, _) in zip(schedule, schedule[1:] + [(seconds, None)]):
             plant.set_wheel_speeds(*set_points)
             plant.step(round(until / plant.dt) - plant.steps)
-        return time.perf_counter() - start
+        return time.perf_counter() - start, time.process_time() - cpu
 
 
 def main() -> None:
@@ -127,14 +131,18 @@ def main() -> None:
     options.add_argument("--rounds", type=int, default=3)
     options.add_argument("--scenario", default="joystick_drive", help="a shipped scenario with a plant")
     args = options.parse_args()
-    stack, plain, frames = [], [], 0
+    stack, plain, stack_cpu, plain_cpu, frames = [], [], [], [], 0
     with tempfile.TemporaryDirectory() as folder:
         for _ in range(args.rounds):
-            wall, frames, schedule = lockstep(args.scenario, args.seconds, folder)
+            wall, cpu, frames, schedule = lockstep(args.scenario, args.seconds, folder)
             stack.append(wall)
-            plain.append(bare(args.scenario, args.seconds, schedule))
+            stack_cpu.append(cpu)
+            wall, cpu = bare(args.scenario, args.seconds, schedule)
+            plain.append(wall)
+            plain_cpu.append(cpu)
         stages, staged_wall = staged(args.scenario, args.seconds, folder)
     ratios = [s / p for s, p in zip(stack, plain)]
+    cpu_ratios = [s / p for s, p in zip(stack_cpu, plain_cpu)]
     total = sum(stages.values())
     share = {name: round(value / total, 3) for name, value in sorted(stages.items(), key=lambda kv: -kv[1])}
     per_frame = {name: round(1e6 * value / frames, 2) for name, value in share.items() for value in [stages[name]]}
@@ -146,6 +154,11 @@ def main() -> None:
         "cost_ratio_lockstep_to_bare": round(statistics.median(ratios), 3),
         "ratio_min": round(min(ratios), 3),
         "ratio_max": round(max(ratios), 3),
+        "stack_process_s": round(statistics.median(stack_cpu), 3),
+        "stack_process_s_min": round(min(stack_cpu), 3),
+        "stack_process_s_max": round(max(stack_cpu), 3),
+        "bare_process_s": round(statistics.median(plain_cpu), 3),
+        "cost_ratio_process_time": round(statistics.median(cpu_ratios), 3),
         "frames": frames,
         "rounds": args.rounds,
         "stages_share": share,
@@ -157,6 +170,9 @@ def main() -> None:
     print(f"bare plant:     {figures['bare_plant_sim_s_per_wall_s']:.1f} simulated s per wall s")
     print(f"the stack costs {figures['cost_ratio_lockstep_to_bare']:.2f}× the bare physics "
           f"(rounds {figures['ratio_min']:.2f}–{figures['ratio_max']:.2f}; aim: at most 1.3×)")
+    print(f"processor time: the stack {figures['stack_process_s']:.2f} s "
+          f"({figures['stack_process_s_min']:.2f}–{figures['stack_process_s_max']:.2f}), the bare plant "
+          f"{figures['bare_process_s']:.2f} s: {figures['cost_ratio_process_time']:.2f}×")
     print(f"where the time goes (one timed run, {staged_wall:.2f} s wall):")
     for name, part in share.items():
         print(f"  {name:<28} {100 * part:5.1f} %  {per_frame[name]:7.2f} µs per frame")
