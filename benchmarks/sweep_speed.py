@@ -15,7 +15,7 @@ Then ``--memory-runs`` (200) one-second runs on the pool: each worker's resident
 its first run, its 10th, its 25th, its middle one, its last but 25 and its last (in run-id
 order, which is the order the pool hands runs out), and the growth over its second half.
 
-    python benchmarks/sweep_speed.py [--duration 30] [--workers 2] [--rounds 3] [--memory-runs 200]
+    python benchmarks/sweep_speed.py [--duration 30] [--workers 2] [--rounds 5] [--memory-runs 200]
 
 The last line printed is a JSON object of the figures.
 """
@@ -70,7 +70,7 @@ def main() -> None:
     options = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     options.add_argument("--duration", type=float, default=30.0)
     options.add_argument("--workers", type=int, default=2)
-    options.add_argument("--rounds", type=int, default=3)
+    options.add_argument("--rounds", type=int, default=5)
     options.add_argument("--memory-runs", type=int, default=200)
     args = options.parse_args()
     how = {"serial": {"workers": 1}, "pool": {"workers": args.workers},
