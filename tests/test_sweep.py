@@ -166,6 +166,7 @@ def test_a_worker_runs_each_run_on_the_memory_the_last_one_left(tmp_path):
         return sum(isinstance(thing, Plant) for thing in gc.get_objects())
 
     task = sweep.tasks(sweep.load_sweep(sweep_file(tmp_path, duration=1.0, seeds=1)))[0]
+    gc.collect()  # what earlier tests left for the collector goes first: it is not this run's
     before = plants()
     row = sweep.run_row(task)
     assert row["error"] is None and row["rss_mb"] > 0
