@@ -19,7 +19,11 @@ frame dispatch). Each stage's time is exclusive (a task's time excludes the phys
 and sensing it calls); the timers cost about 1 µs a call, so this run is slower than the
 others, and its shares, not its total, are the figures (``stages_share``).
 
-    python benchmarks/lockstep_speed.py [--seconds 60] [--rounds 3] [--scenario NAME]
+With ``--instructions`` (valgrind needed) the stack and the bare plant are compared in machine
+instructions instead, which a busy machine does not move (``benchmarks/instructions.py``): one
+run of each in one process under callgrind (``instructions_ratio_lockstep_to_bare``).
+
+    python benchmarks/lockstep_speed.py [--seconds 60] [--rounds 3] [--scenario NAME] [--instructions]
 
 The last line printed is a JSON object of the figures.
 """
@@ -32,6 +36,7 @@ import statistics
 import tempfile
 import time
 
+import instructions
 from wheelchair_sim.nodes.base import Node
 from wheelchair_sim.plant.simulation import Plant
 from wheelchair_sim.protocol.link import Receiver, Transmitter
@@ -119,10 +124,47 @@ def bare(scenario: str, seconds: float, schedule) -> tuple[float, float]:
     loaded = load_scenario(scenario)
     with Plant(loaded.world) as plant:
         start, cpu = time.perf_counter(), time.process_time()
-        for (when, set_points), (until, _) in zip(schedule, schedule[1:] + [(seconds, None)]):
-            plant.set_wheel_speeds(*set_points)
-            plant.step(round(until / plant.dt) - plant.steps)
+        _drive(plant, seconds, schedule)
         return time.perf_counter() - start, time.process_time() - cpu
+
+
+def _drive(plant: Plant, seconds: float, schedule) -> None:
+    """Step ``plant`` to ``seconds`` through the set-points of ``schedule``."""
+    for (when, set_points), (until, _) in zip(schedule, schedule[1:] + [(seconds, None)]):
+        plant.set_wheel_speeds(*set_points)
+        plant.step(round(until / plant.dt) - plant.steps)
+
+
+def counted_phases(scenario: str, seconds: float) -> None:
+    """The phases ``--instructions`` counts: one lockstep run, then the bare plant through its
+    motion (run under callgrind by :func:`instructions_main`)."""
+    with tempfile.TemporaryDirectory() as folder:
+        loaded = load_scenario(scenario, duration=seconds)
+        instructions.mark("set-up")
+        result = run_scenario(loaded, folder)
+        instructions.mark("stack")
+        schedule = [(s.truth.time, s.set_points) for s in result.node("plant").truth]
+        with Plant(load_scenario(scenario).world) as plant:
+            instructions.mark("the bare plant built")
+            _drive(plant, seconds, schedule)
+            instructions.mark("bare")
+    instructions.phases_done()
+
+
+def instructions_main(scenario: str, seconds: float) -> None:
+    counts = instructions.rerun_counted(
+        [__file__, "--scenario", scenario, "--seconds", str(seconds)])
+    figures = {
+        "scenario": scenario,
+        "simulated_s": seconds,
+        "instructions_ratio_lockstep_to_bare": round(counts["stack"] / counts["bare"], 3),
+        "instructions_stack": counts["stack"],
+        "instructions_bare": counts["bare"],
+    }
+    print(f"{scenario}, {seconds:g} simulated s: the stack {counts['stack'] / 1e9:.2f} G instructions, "
+          f"the bare plant {counts['bare'] / 1e9:.2f} G: "
+          f"{figures['instructions_ratio_lockstep_to_bare']:.3f}× (aim: at most 1.3×)")
+    print(json.dumps(figures))
 
 
 def main() -> None:
@@ -130,7 +172,13 @@ def main() -> None:
     options.add_argument("--seconds", type=float, default=60.0, help="simulated seconds a round")
     options.add_argument("--rounds", type=int, default=3)
     options.add_argument("--scenario", default="joystick_drive", help="a shipped scenario with a plant")
+    options.add_argument("--instructions", action="store_true",
+                         help="count machine instructions under callgrind instead of timing rounds")
     args = options.parse_args()
+    if instructions.counting():
+        return counted_phases(args.scenario, args.seconds)
+    if args.instructions:
+        return instructions_main(args.scenario, args.seconds)
     stack, plain, stack_cpu, plain_cpu, frames = [], [], [], [], 0
     with tempfile.TemporaryDirectory() as folder:
         for _ in range(args.rounds):

@@ -16,7 +16,12 @@ step) and replayed against bare stepping in the same alternating rounds, with no
 around the calls (``ratio_pybullet_calls_to_bare``: the ceiling of ``ratio_plant_to_bare``
 with these reads, whatever the plant's Python costs).
 
-    python benchmarks/plant_speed.py [--steps N] [--rounds K]
+With ``--instructions`` (valgrind needed) the same comparison is made in machine instructions,
+which a busy machine does not move (``benchmarks/instructions.py``): one process under callgrind
+counts the plant loop, the bare loop and the replayed calls over the same steps, and each
+pybullet function's replayed calls on their own (``instructions_per_step``).
+
+    python benchmarks/plant_speed.py [--steps N] [--rounds K] [--instructions]
 
 The last line printed is a JSON object of the figures.
 """
@@ -30,6 +35,7 @@ import time
 
 import pybullet as pb
 
+import instructions
 from wheelchair_sim.plant.simulation import Plant
 from wheelchair_sim.resources import config_path
 from wheelchair_sim.plant.world import load_world
@@ -119,21 +125,73 @@ def replay_loop(calls: list[list[tuple]]) -> float:
     return len(calls) / (time.process_time() - start)
 
 
+def _plants(world):
+    """The measured plant and the bare one, turning on the spot, warmed up."""
+    ours, bare = Plant(world), Plant(world)
+    ours.set_wheel_speeds(LEFT, RIGHT)
+    bare.set_wheel_speeds(LEFT, RIGHT)
+    for motor in bare.motors:
+        motor.target = motor.set_point  # no ramp: the bare loop sets its motors once
+    bare._apply_motors()
+    plant_loop(ours, 240)  # warm up both
+    bare_loop(bare, 240)
+    return ours, bare
+
+
+def counted_phases(steps: int) -> None:
+    """The phases ``--instructions`` counts (run under callgrind by :func:`instructions_main`)."""
+    ours, bare = _plants(load_world(config_path("worlds/demo.yaml")))
+    with ours, bare:
+        calls = record_calls(ours, steps)
+        alone = {name: [[call for call in step if call[0].__name__ == name] for step in calls]
+                 for name in {call[0].__name__ for step in calls for call in step}}
+        instructions.mark("set-up")
+        plant_loop(ours, steps)
+        instructions.mark("plant")
+        bare_loop(bare, steps)
+        instructions.mark("bare")
+        replay_loop(calls)
+        instructions.mark("pybullet calls")
+        for name, only in sorted(alone.items()):
+            replay_loop(only)
+            instructions.mark(name)
+    instructions.phases_done()
+
+
+def instructions_main(steps: int) -> None:
+    counts = instructions.rerun_counted([__file__, "--steps", str(steps)])
+    per_step = {name: round(count / steps) for name, count in counts.items()}
+    figures = {
+        "instructions_ratio_plant_to_bare": round(counts["bare"] / counts["plant"], 4),
+        "instructions_ratio_pybullet_calls_to_bare": round(counts["bare"] / counts["pybullet calls"], 4),
+        "instructions_per_step": per_step,
+        "steps": steps,
+    }
+    bare = per_step["bare"]
+    print(f"instructions a step: plant {per_step['plant']:,}, bare {bare:,}, "
+          f"the plant's pybullet calls replayed {per_step['pybullet calls']:,}")
+    print(f"ratio plant/bare: {figures['instructions_ratio_plant_to_bare']:.4f}; its pybullet calls "
+          f"alone/bare: {figures['instructions_ratio_pybullet_calls_to_bare']:.4f}")
+    for name, count in per_step.items():
+        if name not in ("plant", "bare", "pybullet calls"):
+            print(f"  {name:<32} {count:9,} a step ({100 * count / bare:5.2f} % of a bare step)")
+    print(json.dumps(figures))
+
+
 def main() -> None:
     options = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     options.add_argument("--steps", type=int, default=2400, help="physics steps a round")
     options.add_argument("--rounds", type=int, default=7)
+    options.add_argument("--instructions", action="store_true",
+                         help="count machine instructions under callgrind instead of timing rounds")
     args = options.parse_args()
+    if instructions.counting():
+        return counted_phases(args.steps)
+    if args.instructions:
+        return instructions_main(args.steps)
 
-    world = load_world(config_path("worlds/demo.yaml"))
-    with Plant(world) as ours, Plant(world) as bare:
-        ours.set_wheel_speeds(LEFT, RIGHT)
-        bare.set_wheel_speeds(LEFT, RIGHT)
-        for motor in bare.motors:
-            motor.target = motor.set_point  # no ramp: the bare loop sets its motors once
-        bare._apply_motors()
-        plant_loop(ours, 240)  # warm up both
-        bare_loop(bare, 240)
+    ours, bare = _plants(load_world(config_path("worlds/demo.yaml")))
+    with ours, bare:
         calls = record_calls(ours, args.steps)
         plant_rates, bare_rates, replay_rates, replay_bare_rates = [], [], [], []
         for _ in range(args.rounds):
