@@ -139,6 +139,9 @@ def counted_phases(scenario: str, seconds: float) -> None:
     """The phases ``--instructions`` counts: one lockstep run, then the bare plant through its
     motion (run under callgrind by :func:`instructions_main`)."""
     with tempfile.TemporaryDirectory() as folder:
+        # a short run first, as a timed round follows others: the run's first-time imports
+        # (filterpy, scipy's parts) and caches are its set-up, not its cost per simulated second
+        run_scenario(load_scenario(scenario, duration=min(seconds, 1.0)), folder)
         loaded = load_scenario(scenario, duration=seconds)
         instructions.mark("set-up")
         result = run_scenario(loaded, folder)
