@@ -207,6 +207,13 @@ def wait_until(condition, what: str, seconds: float, pace) -> None:
         pace()
 
 
+#: a shell's foreground command: SIGINT at its default, whatever this process inherited (a suite
+#: started as a background job of a non-interactive shell has SIGINT ignored, and so would the
+#: sweep it starts); the command given after it then runs in its place (exec keeps SIG_DFL)
+AS_A_TERMINAL_STARTS_IT = ("import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+                           "os.execv(sys.argv[1], sys.argv[1:])")
+
+
 @pytest.mark.parametrize("where", [["--workers", "2"], ["--workers", "2", "--dask", "local"]],
                          ids=["pool", "dask-local"])
 def test_ctrl_c_stops_the_workers_and_keeps_the_rows_written(where, tmp_path):
@@ -215,8 +222,8 @@ def test_ctrl_c_stops_the_workers_and_keeps_the_rows_written(where, tmp_path):
     rows, and --resume runs only the others."""
     spec = sweep_file(tmp_path, duration=10.0)  # 8 runs of about 0.5 s of work
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "wheelchair_sim.cli", "sweep", str(spec), "--out", str(out),
-               "--quiet", "--no-plot", *where]
+    command = [sys.executable, "-c", AS_A_TERMINAL_STARTS_IT, sys.executable, "-m", "wheelchair_sim.cli",
+               "sweep", str(spec), "--out", str(out), "--quiet", "--no-plot", *where]
     sweeping = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.PIPE, text=True)
 
