@@ -28,14 +28,13 @@ import tempfile
 #: set in the counted process: the benchmark runs its counted phases instead of its rounds
 COUNTED = "WHEELCHAIR_SIM_COUNTING_INSTRUCTIONS"
 _MARKER = "pybullet_getAPIVersion"  # the C function behind pybullet.getAPIVersion
+_PHASE_LINE = "COUNTED PHASES: "  # the counted process's last line: its phases' names, as JSON
+_PHASES: list[str] = []  # the phases the counted process has marked, in order
 
 
 def counting() -> bool:
     """Whether this process is the one :func:`rerun_counted` started under callgrind."""
     return os.environ.get(COUNTED) == "1"
-
-
-_PHASES: list[str] = []
 
 
 def mark(phase: str) -> None:
@@ -50,8 +49,6 @@ def phases_done() -> None:
     """Tell :func:`rerun_counted` the phases' names (the counted process's last step)."""
     print(_PHASE_LINE + json.dumps(_PHASES[1:]), flush=True)
 
-
-_PHASE_LINE = "COUNTED PHASES: "
 
 
 def rerun_counted(argv: list[str]) -> dict[str, int]:

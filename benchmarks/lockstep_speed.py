@@ -178,6 +178,9 @@ def main() -> None:
     options.add_argument("--instructions", action="store_true",
                          help="count machine instructions under callgrind instead of timing rounds")
     args = options.parse_args()
+    if not 0 < args.seconds < float("inf") or args.rounds < 1:
+        options.error(f"--seconds {args.seconds}, --rounds {args.rounds}: give a positive number of "
+                      "seconds and 1 or more rounds")
     if instructions.counting():
         return counted_phases(args.scenario, args.seconds)
     if args.instructions:

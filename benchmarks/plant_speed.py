@@ -125,8 +125,9 @@ def replay_loop(calls: list[list[tuple]]) -> float:
     return len(calls) / (time.process_time() - start)
 
 
-def _plants(world):
-    """The measured plant and the bare one, turning on the spot, warmed up."""
+def _plants():
+    """The measured plant and the bare one in the demo hallway, turning on the spot, warmed up."""
+    world = load_world(config_path("worlds/demo.yaml"))
     ours, bare = Plant(world), Plant(world)
     ours.set_wheel_speeds(LEFT, RIGHT)
     bare.set_wheel_speeds(LEFT, RIGHT)
@@ -140,7 +141,7 @@ def _plants(world):
 
 def counted_phases(steps: int) -> None:
     """The phases ``--instructions`` counts (run under callgrind by :func:`instructions_main`)."""
-    ours, bare = _plants(load_world(config_path("worlds/demo.yaml")))
+    ours, bare = _plants()
     with ours, bare:
         calls = record_calls(ours, steps)
         alone = {name: [[call for call in step if call[0].__name__ == name] for step in calls]
@@ -185,12 +186,14 @@ def main() -> None:
     options.add_argument("--instructions", action="store_true",
                          help="count machine instructions under callgrind instead of timing rounds")
     args = options.parse_args()
+    if args.steps < 1 or args.rounds < 1:
+        options.error(f"--steps {args.steps}, --rounds {args.rounds}: give 1 or more of each")
     if instructions.counting():
         return counted_phases(args.steps)
     if args.instructions:
         return instructions_main(args.steps)
 
-    ours, bare = _plants(load_world(config_path("worlds/demo.yaml")))
+    ours, bare = _plants()
     with ours, bare:
         calls = record_calls(ours, args.steps)
         plant_rates, bare_rates, replay_rates, replay_bare_rates = [], [], [], []
