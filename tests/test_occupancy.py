@@ -148,3 +148,21 @@ def test_an_empty_world_is_clear_everywhere_on_the_grid():
 def test_bad_grid_settings_are_one_line_config_errors(kwargs, message):
     with pytest.raises(ConfigError, match=message):
         OccupancyGrid.from_world(World(), **kwargs)
+
+
+def test_the_signed_clearance_is_the_clearance_outside_and_falls_on_inside_an_obstacle():
+    world = World.model_validate({"obstacles": [{"type": "box", "name": "crate", "x": 0.0, "y": 0.0,
+                                                 "size": [1.0, 1.0, 1.0]}]})
+    grid = OccupancyGrid.from_world(world, 0.05, padding=1.0)
+    x = np.linspace(-1.4, 0.0, 57)  # from the floor to the crate's centre
+    signed = grid.signed_clearance(x, np.zeros_like(x))
+    plain = grid.clearance(x, np.zeros_like(x))
+    assert np.all(np.maximum(signed, 0.0) <= plain + 1e-9)  # never more than the clearance
+    away = plain > 0.1  # a few cells out, the two agree
+    assert np.allclose(signed[away], plain[away], atol=1e-9)
+    inside = x > -0.45
+    assert np.all(signed[inside] < 0) and np.all(np.diff(signed) <= 1e-9)  # deeper in, lower
+    assert signed[-1] < -0.4  # the centre: half a metre from the crate's faces
+    assert grid.signed_clearance(9.0, 9.0, outside=7.0) == 7.0  # off the grid
+    grid.mark_occupied([(0.9, 0.0)])  # a write: the field follows
+    assert grid.signed_clearance(0.9, 0.0) < 0

@@ -14,7 +14,10 @@ layer
    with a ``halt`` (cut short before an obstacle, or brought to rest at the goal) also caps the
    forward speed by the motion limiter's own braking curve to it (jerk included), so the chair
    stands there rather than overshooting into the tracker's lag;
-4. passes the demand through the drive profile's :class:`~wheelchair_sim.drive.profile.MotionLimiter`
+4. hands the demand to the collision monitor, when there is one
+   (:mod:`.collision_monitor`: every mode but manual), which lets it go, scales it down or
+   brakes the chair, by the footprint swept along it;
+5. passes the demand through the drive profile's :class:`~wheelchair_sim.drive.profile.MotionLimiter`
    (speed, acceleration, deceleration, jerk) — what leaves this layer never exceeds the
    profile — and turns it into left and right wheel speeds.
 
@@ -31,6 +34,7 @@ import numpy as np
 
 from ..drive.profile import DriveProfile, MotionLimiter, wheel_speeds
 from ..plant.chair import DriveGeometry
+from .collision_monitor import Action, CollisionMonitor, Verdict
 from .tracking import TrackingGains, track
 
 
@@ -68,8 +72,12 @@ class TimedPlan:
 
 class ExecutionLayer:
     def __init__(self, profile: DriveProfile, chair: DriveGeometry,
-                 gains: TrackingGains | None = None, period: float = 0.01) -> None:
+                 gains: TrackingGains | None = None, period: float = 0.01,
+                 monitor: CollisionMonitor | None = None) -> None:
         self.profile = profile
+        #: vets every command before the limiter (None: the manual mode, no monitor)
+        self.monitor = monitor
+        self.verdict: Verdict | None = None  # the monitor's on the last command
         self.chair = chair
         self.gains = gains or TrackingGains()
         self.period = period
@@ -101,6 +109,11 @@ class ExecutionLayer:
                 v = min(max(v, min(0.0, v_h)), max(0.0, v_h))
         if self.plan.halt is not None and v > 0.0:
             v = min(v, self._braking_speed(pose, self.plan.halt))
+        if self.monitor is not None:
+            self.verdict = verdict = self.monitor.check(pose, v, omega, self.limiter.velocity)
+            if verdict.action is Action.STOP:
+                return self._wheels(*self.limiter.stop(self.period))
+            v, omega = verdict.v, verdict.omega
         return self._wheels(*self.limiter.step(v, omega, self.period))
 
     def _braking_speed(self, pose, halt) -> float:

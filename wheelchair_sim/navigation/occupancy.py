@@ -104,6 +104,7 @@ class OccupancyGrid:
         self._map = np.zeros(self.shape, dtype=bool)
         self._sensed = np.zeros(self.shape, dtype=bool)
         self._clearance: np.ndarray | None = None
+        self._signed: np.ndarray | None = None  # the signed field, computed when first asked
         self._map_distance: np.ndarray | None = None  # the map layer's alone (it never changes)
         self._nothing_occupied = True
         #: Incremented by every change to the occupied cells.
@@ -212,7 +213,7 @@ class OccupancyGrid:
         return changed
 
     def _changed(self) -> None:
-        self._clearance = None
+        self._clearance = self._signed = None
         self.version += 1
 
     # --- the distance field ---------------------------------------------------------------
@@ -231,6 +232,33 @@ class OccupancyGrid:
             self._clearance = field
             self._nothing_occupied = not occupied.any()
         return self._clearance
+
+    def signed_clearance(self, x, y, outside: float = math.inf) -> np.ndarray:
+        """:meth:`clearance` without its floor at 0 (m, bilinear between cell centres,
+        ``outside`` off the grid): inside an obstacle it goes on falling, by the distance to
+        the nearest free cell centre, so "deeper in" and "farther out" can be told apart where
+        the clearance is 0 (a chair already touching backs out by getting less deep). Where it
+        is positive it is the clearance."""
+        if self._signed is None:
+            occupied = self.occupied
+            if occupied.any() and not occupied.all():
+                out = ndimage.distance_transform_edt(~occupied, sampling=self.resolution)
+                inside = ndimage.distance_transform_edt(occupied, sampling=self.resolution)
+                field = np.where(occupied, -inside, out) - self.resolution * math.sqrt(2)
+            else:
+                field = np.full(self.shape, -np.inf if occupied.any() else np.inf)
+            field.flags.writeable = False
+            self._signed = field
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        fi = (x - self.origin[0]) / self.resolution - 0.5
+        fj = (y - self.origin[1]) / self.resolution - 0.5
+        shape = np.broadcast(fi, fj).shape
+        if not np.all(np.isfinite(self._signed)):
+            values = np.full(shape, float(self._signed.flat[0]))
+        else:
+            values = ndimage.map_coordinates(self._signed, [np.atleast_1d(fi).ravel(), np.atleast_1d(fj).ravel()],
+                                             order=1, mode="nearest").reshape(shape)
+        return np.where(self.contains(x, y), values, outside)
 
     def map_clearance(self, x, y, outside: float = math.inf) -> np.ndarray:
         """Distance (m) from world positions ``(x, y)`` to the map layer's obstacles alone (its

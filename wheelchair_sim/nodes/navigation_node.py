@@ -85,6 +85,7 @@ from ..drive.command import HumanCommand
 from ..drive.profile import DriveProfile, MotionLimiter
 from ..estimation.motion_model import tick_delta
 from ..navigation.blending import Arbitration, BlendedPlan, blended_plan
+from ..navigation.collision_monitor import Action, CollisionMonitor, MonitorConfig
 from ..navigation.deliberative import DeliberativeConfig, DeliberativeLayer
 from ..navigation.waypoints import WaypointPath, human_only_window, on_branch
 from ..navigation.execution import ExecutionLayer, TimedPlan
@@ -147,6 +148,9 @@ class NavigationConfig(StrictConfig):
         3, description="the node whose WHEEL_ODOM shows the wheels turn (the plant); None: no "
                        "ODOM_LINK and BLOCKED failsafes")
     blocked: BlockedDetection = BlockedDetection()
+    collision_monitor: MonitorConfig = pydantic.Field(
+        MonitorConfig(), description="the footprint swept along every command, every mode but "
+                                     "manual (docs/collision_monitor.md)")
     joystick_node_id: pydantic.conint(ge=1, le=127) | None = pydantic.Field(
         None, description="listen to this joystick only; unset in a scenario: its one "
                           "scripted_joystick; else the first one heard (noted)")
@@ -282,7 +286,10 @@ class NavigationNode(Node):
         if c.deliberative.obstacles in ("sensed", "both"):
             self._build_sensed_maps(context)
         self._reported_maneuver = None
-        self.execution = ExecutionLayer(c.profile, context.chair, c.tracking, self.period)
+        monitor = None
+        if self.deliberative.active and c.collision_monitor.enabled:
+            monitor = CollisionMonitor(self.deliberative.grid, context.chair, c.profile, c.collision_monitor)
+        self.execution = ExecutionLayer(c.profile, context.chair, c.tracking, self.period, monitor)
         self.poses = PosePairing()
         self.pose_count = 0
         self._driven = False  # the chair has had a plan (the start checks end)
@@ -613,6 +620,11 @@ class NavigationNode(Node):
         if not self.command.holding and self.execution.plan is not None:
             left, right = self.execution.step(now, tuple(self.pose), human=self.command.demand)
             planned = self.execution.reference[:3]
+            verdict = self.execution.verdict
+            if verdict is not None and verdict.action in (Action.LIMIT, Action.STOP):
+                # the monitor held the chair back: the plan is no longer what it does, and the
+                # next one starts from where it is (not from where this one ran on to)
+                self._afresh = True
         else:
             left, right = self.execution.brake(emergency=self.command.emergency)
             planned = None
@@ -642,6 +654,8 @@ class NavigationNode(Node):
             "problem": dl.problem, "detours_planned": dl.plans,
             "plan_failures": [f"{t:.3f} {message}" for t, message in dl.plan_failures],
             "maneuver_changes": dl.maneuver_changes, "overrides": dl.overrides,
-            "guard_cuts": self.guard_cuts, "yields": dl.yields, "arrived": dl.arrived,
+            "guard_cuts": self.guard_cuts, "yields": dl.yields,
+            "monitor": ({action.value: count for action, count in self.execution.monitor.counts.items()}
+                        if self.execution.monitor is not None else None), "arrived": dl.arrived,
             "goals_reached": [t for t, _ in dl.reached],
             "movers_tracked": len({track for _, track, *_ in self.movers.log}) if self.movers else 0}}
