@@ -2,6 +2,8 @@
 verdict; a scenario may expect to fail."""
 import json
 
+import numpy as np
+
 import pytest
 
 from wheelchair_sim.config import ConfigError
@@ -42,7 +44,8 @@ def runs(tmp_path_factory):
                 {"criterion": "max_deviation", "from": "plan", "metres": 0.01},
                 {"criterion": "no_failsafe"},
                 {"criterion": "failsafe", "cause": "JOYSTICK_LINK"},
-                {"criterion": "max_jerk", "value": 20.0}]
+                {"criterion": "max_jerk", "value": 20.0},
+                {"criterion": "max_heading_swings", "count": 0}]
     shared = run_scenario(paper(folder, criteria), folder / "shared")
     manual = run_scenario(paper(folder, [{"criterion": "no_collision"}], "fail",
                                 ("navigation.mode=manual",)), folder / "manual")
@@ -58,19 +61,22 @@ def test_each_criterion_is_judged_with_its_expected_and_actual_value(runs):
         ("goal", True), ("goal", False),  # reached at 27.2 s: not within 20 s
         ("goal", True), ("goal", False),  # facing +x at B, not −x
         ("max_deviation(from human)", True), ("max_deviation(from plan)", False),
-        ("no_failsafe", True), ("failsafe(JOYSTICK_LINK)", False), ("max_jerk", True)]
+        ("no_failsafe", True), ("failsafe(JOYSTICK_LINK)", False), ("max_jerk", True),
+        ("max_heading_swings", False)]  # out round the obstacle and back: two swings
     clearance = judged[2]
     assert clearance.expected == 0.5 and clearance.actual == report.contact.min_clearance_m
     assert 0.5 < clearance.actual < 0.9
     assert judged[4].actual["time_s"] == report.goal.time_to_goal_s > 20
     assert judged[12].actual == report.max_jerk
+    assert judged[13].actual == report.heading_swings >= 2
     assert not report.judgement.passed and not report.verdict().passed
     assert "FAIL: " in report.verdict().text and "later than 20 s" in report.verdict().text
 
 
 def test_metrics_json_holds_every_criterion_and_the_new_figures(runs):
     document = json.loads(runs[0].recorder.write_metrics(metrics.measure(runs[0])).read_text())
-    assert len(document["criteria"]) == 13
+    assert len(document["criteria"]) == 14
+    assert document["heading_swings"] >= 2 and document["heading_swings_per_s"] > 0
     assert all(set(c) == {"name", "expected", "actual", "ok"} for c in document["criteria"])
     assert document["verdict"] == "fail" and document["expected_verdict"] == "pass"
     assert document["as_expected"] is False
@@ -148,3 +154,14 @@ def test_the_scenario_a_run_writes_reads_back_with_the_same_criteria(runs):
     assert written.scenario.expected_verdict == "pass"
     manual = load_scenario(runs[1].recorder.out_dir / "scenario.yaml")
     assert manual.scenario.expected_verdict == "fail"
+
+
+def test_heading_swings_count_the_turns_back_beyond_the_hysteresis_only():
+    t = np.linspace(0.0, 10.0, 201)  # 20 Hz
+    assert metrics.heading_swings(0.05 * np.sin(2 * np.pi * 2 * t)) == 0  # a 2 Hz zig-zag
+    assert metrics.heading_swings(np.minimum(t * 0.5, 1.0)) == 0  # one turn, held
+    assert metrics.heading_swings(np.where(t < 5, t * 0.2, 1.0 - (t - 5) * 0.2)) == 1  # and back
+    swings = metrics.heading_swings(0.8 * np.sin(2 * np.pi * 0.4 * t))  # ±0.8 rad at 0.4 Hz
+    assert swings == 8  # a turning point every 1.25 s from 0.625 s on, each left by 1.6 rad
+    wrapped = np.angle(np.exp(1j * (np.pi - 0.1 + 0.5 * np.sin(2 * np.pi * 0.2 * t))))
+    assert metrics.heading_swings(wrapped) == 4  # across ±π as well: turning points at 1.25, 3.75, 6.25, 8.75 s

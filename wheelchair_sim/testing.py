@@ -28,13 +28,13 @@ from typing import Any
 import pydantic
 
 from .config import ConfigError
-from .runtime.criteria import (ExpectedFailsafe, GoalRegion, MaxDeviation, MaxJerk, MinClearance,
+from .runtime.criteria import (ExpectedFailsafe, GoalRegion, MaxDeviation, MaxHeadingSwings, MaxJerk, MinClearance,
                                NoCollision, NoFailsafe)
 from .runtime.scenario import LoadedScenario, apply_settings, load_scenario, scenario_from_data
 from .runtime.suite import ScenarioOutcome, run_outcome
 
 __all__ = ["run_scenario", "load", "ScenarioOutcome", "ConfigError", "NoCollision", "MinClearance",
-           "GoalRegion", "MaxDeviation", "NoFailsafe", "ExpectedFailsafe", "MaxJerk"]
+           "GoalRegion", "MaxDeviation", "NoFailsafe", "ExpectedFailsafe", "MaxJerk", "MaxHeadingSwings"]
 
 
 def load(scenario: str | Path | dict | LoadedScenario, settings: Sequence[str] = (), *,

@@ -13,6 +13,7 @@ it expects the verdict to be a failure (the human alone hits the obstacle)::
       - {criterion: no_failsafe}
       - {criterion: failsafe, cause: JOYSTICK_LINK}     # expected: a failsafe, with its cause
       - {criterion: max_jerk, value: 8.0}               # m/s³
+      - {criterion: max_heading_swings, count: 2}       # the heading swung back at most twice
     expected_verdict: pass                              # or fail
 
 Each criterion is a model of its own, the list a union discriminated by ``criterion``, so an
@@ -116,8 +117,17 @@ class MaxJerk(StrictConfig):
     value: pydantic.confloat(gt=0.0, allow_inf_nan=False)
 
 
+class MaxHeadingSwings(StrictConfig):
+    """The chair's heading swung back (by more than 0.3 rad from a turning point) at most
+    ``count`` times (``heading_swings``, see :mod:`.metrics`): no oscillation."""
+
+    criterion: Literal["max_heading_swings"] = "max_heading_swings"
+    count: pydantic.conint(ge=0)
+
+
 Criterion = Annotated[Union[NoCollision, MinClearance, GoalRegion, MaxDeviation, NoFailsafe,
-                            ExpectedFailsafe, MaxJerk], pydantic.Field(discriminator="criterion")]
+                            ExpectedFailsafe, MaxJerk, MaxHeadingSwings],
+                      pydantic.Field(discriminator="criterion")]
 
 
 @dataclass(frozen=True)
@@ -237,6 +247,12 @@ def _judge(criterion, result: RunResult, metrics: RunMetrics) -> CriterionResult
             return _unmeasured("max_jerk", criterion.value)
         return CriterionResult("max_jerk", criterion.value, jerk, jerk <= criterion.value,
                                f"jerk {jerk:.2f} m/s³ (at most {criterion.value:.2f})")
+    if isinstance(criterion, MaxHeadingSwings):
+        swings = metrics.heading_swings
+        if swings is None:
+            return _unmeasured("max_heading_swings", criterion.count)
+        return CriterionResult("max_heading_swings", criterion.count, swings, swings <= criterion.count,
+                               f"{swings} heading swing(s) (at most {criterion.count})")
     raise TypeError(f"not a criterion: {criterion!r}")
 
 

@@ -21,6 +21,12 @@
   acceleration, m/s³, by finite differences of the ground-truth forward speed at its recording
   rate (``a_k = (v_{k+1} − v_k) / Δt``, ``j_k = (a_{k+1} − a_k) / Δt``; at 20 Hz this is what
   an occupant feels, not the physics' contact chatter);
+- ``heading_swings``: how often the chair's heading swung back and forth, the count of its
+  turning points that it then leaves by more than :data:`SWING` (0.3 rad) the other way (a
+  zig-zag filter on the ground-truth heading, unwrapped): a turn and a turn back count two, a
+  hand's tremor or a 2 Hz zig-zag of a few hundredths of a radian none, the ±0.8 rad swings of
+  a controller fighting its human a dozen in ten seconds; ``heading_swings_per_s`` over the
+  run's duration;
 - ``human_disagreement``: how far the team's control signal was from the human's, m/s: the
   root mean square, over the execution steps at which a collaborative plan was in force, of
   the distance between the team's and the human's world-frame velocity signals (``ẋ``, ``ẏ``
@@ -136,6 +142,7 @@ class RunMetrics:
     failsafe_events: tuple[FailsafeEvent, ...] = ()
     note: str | None = None
     max_jerk: float | None = None  # m/s³
+    heading_swings: int | None = None  # turning points of the heading left by more than SWING
     human_disagreement: float | None = None  # m/s
     links: dict | None = None  # per node, its links' statistics
     judgement: Judgement | None = None  # the scenario's criteria judged (see .criteria)
@@ -160,6 +167,9 @@ class RunMetrics:
             "failsafe_events": [{"time_s": e.time_s, "cause": e.cause, "event": e.event}
                                 for e in self.failsafe_events],
             "max_jerk": self.max_jerk,
+            "heading_swings": self.heading_swings,
+            "heading_swings_per_s": (round(self.heading_swings / self.duration_s, 4)
+                                     if self.heading_swings is not None and self.duration_s > 0 else None),
             "human_disagreement": self.human_disagreement,
             "links": self.links or {},
             **judged,
@@ -219,14 +229,16 @@ def _measure(result: RunResult, tolerance: float) -> RunMetrics:
     truth = np.array([(s.truth.time, s.truth.x, s.truth.y) for s in samples])  # t, x, y
     navigation = result.navigation
     jerk = max_jerk(samples)
+    swings = heading_swings(np.array([s.truth.theta for s in samples]))
     if navigation is None:
         return RunMetrics(round(result.duration, 3), chair_path(samples, truth), contact(samples),
-                          max_jerk=jerk, links=links)
+                          max_jerk=jerk, heading_swings=swings, links=links)
     return RunMetrics(round(result.duration, 3), chair_path(samples, truth), contact(samples),
                       goal(navigation, truth, tolerance), deviations(navigation.trace, truth),
                       tuple(FailsafeEvent(round(t, 3), cause, what)
                             for t, cause, what in navigation.failsafe_events),
-                      max_jerk=jerk, human_disagreement=human_disagreement(navigation.trace),
+                      max_jerk=jerk, heading_swings=swings,
+                      human_disagreement=human_disagreement(navigation.trace),
                       links=links)
 
 
@@ -255,6 +267,29 @@ def max_jerk(samples: Sequence[TruthSample]) -> float | None:
     a = np.diff(v) / np.diff(t)
     jerk = np.diff(a) / np.diff(t)[1:]
     return round(float(np.max(np.abs(jerk))), 3)
+
+
+SWING = 0.3  # rad: a turn back by more than this from a turning point is a swing
+
+
+def heading_swings(theta: np.ndarray, swing: float = SWING) -> int:
+    """The turning points of the heading ``theta`` (rad, a sample series) that it leaves by
+    more than ``swing`` rad the other way: a zig-zag filter with ``swing`` of hysteresis, whose
+    first leg (the first move of ``swing`` either way) is no swing."""
+    theta = np.unwrap(np.asarray(theta, dtype=float))
+    if theta.size < 2:
+        return 0
+    swings, direction, extreme, start = 0, 0, float(theta[0]), float(theta[0])
+    for value in theta.tolist():
+        if direction == 0:
+            if abs(value - start) > swing:
+                direction, extreme = (1 if value > start else -1), value
+        elif (value - extreme) * direction > 0:
+            extreme = value
+        elif (extreme - value) * direction > swing:
+            swings += 1
+            direction, extreme = -direction, value
+    return swings
 
 
 def human_disagreement(trace: Sequence[Trace]) -> float | None:
