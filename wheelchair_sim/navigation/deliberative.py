@@ -42,7 +42,10 @@ the sequencer needs (:class:`Decision`):
    is the detour's doing; the way back to the line is not handed to the human half way), else
    the recognizer's; for AVOID_LEFT and AVOID_RIGHT the belief in both (the human means to get
    round; which side is the layer's choice). The presets ``autonomous`` and ``manual``, and an
-   explicit ``r_a``, are fixed levels. Confidences are rounded to ``confidence_step`` so the
+   explicit ``r_a``, are fixed levels. The confidence falls no faster than ``confidence_fall``
+   per second (it rises at once): the ANM hands the chair back to the human over seconds, so
+   a belief that flickers for a recognition or two does not swing ``R_a`` from one end to the
+   other (a chair whose human turns into a wall swung ±0.8 rad for ten seconds so). Confidences are rounded to ``confidence_step`` so the
    sequencer's gains are computed for a few levels only.
 
 **The guard** (every mode but manual): the sequencer's plan ``X(1) … X(M)`` is cut where the
@@ -158,6 +161,10 @@ class DeliberativeConfig(StrictConfig):
     override_time: pydantic.PositiveFloat = pydantic.Field(0.5, description="s of such steering it takes")
     recognition_period: pydantic.PositiveFloat = pydantic.Field(
         0.2, description="s between recognitions (its estimate does not depend on the rate)")
+    confidence_fall: pydantic.PositiveFloat = pydantic.Field(
+        0.5, description="per s: the fastest the confidence that sets R_a falls (it rises at "
+                         "once): the ANM hands the chair back over seconds, not in one "
+                         "recognition, so a belief that flickers cannot swing the chair")
     confidence_step: pydantic.confloat(gt=0.0, le=0.5) = pydantic.Field(
         0.05, description="confidences are rounded to this for R_a")
     recognition: RecognitionConfig = pydantic.Field(
@@ -290,6 +297,7 @@ class DeliberativeLayer:
         self.arrived: float | None = None  # when (s) the chair came within goal_radius of the goal
         self._released = False  # the stick let go since the chair arrived
         self.reached: list[tuple[float, Point]] = []  # (time s, goal): goals driven on from
+        self._confidence_held = (0.0, -math.inf)  # the last decision's confidence, and when (s)
         self.decision = Decision(None, 0.0, route, self._level(0.0), self._guard(None))
 
     def _check_goal_on_map(self, world: World, goal: Point) -> None:
@@ -409,6 +417,7 @@ class DeliberativeLayer:
         else:
             path, confidence = detour.path, detour.confidence
             shown = detour.maneuver if maneuver is Maneuver.FREE_DRIVE else maneuver
+        confidence = self._hold_confidence(t, confidence)
         self.decision = Decision(shown, confidence, path, self._level(confidence),
                                  self._guard(Maneuver.APPROACH_OBSTACLE if self._approaching else shown),
                                  self.problem, stop)
@@ -692,6 +701,16 @@ class DeliberativeLayer:
 
     def _recognition_clearance(self, x, y):
         return self.grid.clearance(x, y, math.inf) - self._front_reach
+
+    def _hold_confidence(self, t: float, confidence: float) -> float:
+        """``confidence`` falling no faster than ``confidence_fall`` per second from the last
+        decision's (rising at once): the hysteresis that keeps ``R_a`` from flicking between
+        the ANM and the human when the recognizer's belief flickers."""
+        last, then = self._confidence_held
+        if math.isfinite(then) and t > then:
+            confidence = max(confidence, last - self.config.confidence_fall * (t - then))
+        self._confidence_held = (confidence, t)
+        return confidence
 
     def _level(self, confidence: float) -> float:
         if self.level is not None:
