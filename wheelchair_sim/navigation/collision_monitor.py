@@ -2,15 +2,16 @@
 
 After Nav2's collision monitor (``nav2_collision_monitor``, its *approach* model): whatever the
 layers above planned, every execution step the command ``(v, ω)`` that is about to go to the
-wheels is projected forward — the chair carries it out for ``reaction_time`` and then brakes to
-rest within the drive profile — and the footprint rectangle swept along that motion is checked
-against the grid's obstacles. A command whose sweep keeps ``stop_margin`` passes (scaled down to
-``slowdown_ratio`` where the sweep comes within ``slowdown_margin``); one that does not is
-slowed, its turn kept (a chair that faces a wall may turn away at once), and failing that
-scaled down in both channels alike (its curvature kept), until its sweep keeps the margin; where even the stop from the chair's present speed does not, the chair brakes at once.
-A command whose sweep gets no closer to anything than the chair is now always passes, so a
-chair that stands too close can always back or turn away (liveness). A pose or command that is
-not finite stops the chair. Derivation and figures:
+wheels is projected forward (the chair carries it out for ``reaction_time``, then brakes to
+rest within the drive profile) and the footprint rectangle swept along that motion is checked
+against the grid's obstacles. A command whose sweep keeps ``stop_margin`` passes, scaled down
+to ``slowdown_ratio`` where the sweep comes within ``slowdown_margin``. One that does not is
+slowed with its turn kept (a chair that faces a wall may turn away at once), then scaled down
+in both channels alike (its curvature kept), then brought to rest within the profile, until
+its sweep keeps the margin; where even that stop does not, the chair brakes at once (the
+profile's deceleration, no jerk limit). A command whose sweep gets no closer to anything than
+the chair is now always passes, so a chair that stands too close can always back or turn away
+(liveness). A pose or command that is not finite stops the chair. Derivation and figures:
 ``docs/collision_monitor.md``.
 
 Pure: no bus, no physics engine; the navigation node calls :meth:`CollisionMonitor.check`.
@@ -163,7 +164,9 @@ class CollisionMonitor:
                 return self._count(Verdict(v * c.slowdown_ratio, omega * c.slowdown_ratio, Action.SLOW, asked))
         # slower, still turning as asked (a chair that faces a wall turns away from it at
         # once), then slower in both channels alike (the same curvature)
-        for share_v, share_omega in [(share, 1.0) for share in _SCALES] + [(share, share) for share in _SCALES]:
+        # and last a stop within the profile (jerk-limited): braking hard is for when that fails
+        for share_v, share_omega in ([(share, 1.0) for share in _SCALES] + [(share, share) for share in _SCALES]
+                                     + [(0.0, 0.0)]):
             gap = self._gap(pose, v * share_v, omega * share_omega, current)
             if gap >= c.stop_margin or gap >= now - 1e-3:
                 return self._count(Verdict(v * share_v, omega * share_omega, Action.LIMIT, asked))

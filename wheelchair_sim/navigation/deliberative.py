@@ -103,12 +103,16 @@ import pydantic
 from scipy import ndimage
 
 from ..config import ConfigError, StrictConfig
+from ..drive.profile import DriveProfile
 from ..plant.chair import DriveGeometry
 from ..plant.world import Obstacle, World
 from .occupancy import DEFAULT_RESOLUTION, OccupancyGrid, inflation_for, obstacle_bounds
+from .hybrid_astar import HybridAStarConfig
+from .intent import IntentConfig
 from .planner import (DEFAULT_MARGIN, WaypointPlanner, footprint_clearance, footprint_outline,
                       outline_clearance)
 from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_path
+from .wayfinding import WayfindingConfig
 from .sequencer import ConfidenceCurve
 from .tracks import MoverTracker, MovingDisc, TrackerConfig
 from .waypoints import WaypointPath
@@ -129,7 +133,14 @@ class DeliberativeConfig(StrictConfig):
                     "both; none: knows of none")
     stale: tuple[Obstacle, ...] = pydantic.Field(
         (), description="obstacles on the chair's map that the world no longer has (a stale map)")
-    resolution: pydantic.PositiveFloat = pydantic.Field(DEFAULT_RESOLUTION, description="m per grid cell")
+    navigator: bool = pydantic.Field(
+        False, description="the intent-driven navigation (navigation/navigator.py, "
+                           "docs/navigator.md): where the human is going, the footprint plan "
+                           "there, the human leading while his own path is free; false: the "
+                           "detour layer of this module")
+    resolution: pydantic.PositiveFloat | None = pydantic.Field(
+        None, description="m per grid cell; default 0.05, or 0.025 with the navigator (a 0.85 m "
+                          "doorway needs it: docs/planner.md)")
     discs: pydantic.conint(ge=1, le=15) = pydantic.Field(3, description="discs covering the footprint")
     padding: pydantic.PositiveFloat = pydantic.Field(
         6.0, description="m of floor the map covers round the obstacles, the start and the goal")
@@ -189,9 +200,30 @@ class DeliberativeConfig(StrictConfig):
         0.3, description="m: the goal region. A human whose line passes this close to the goal "
                          "is heading for it; a chair this close has arrived (a release there, "
                          "then a push, drives on)")
+    intent: IntentConfig = pydantic.Field(
+        IntentConfig(), description="navigator: where the human is going, the destinations' beliefs")
+    planner: HybridAStarConfig = pydantic.Field(
+        HybridAStarConfig(preferred_clearance=0.9, max_expansions=4000),
+        description="navigator: the footprint-aware SE(2) planner (Hybrid A*); on open floor it "
+                    "keeps 0.9 m where it can (the paper's detour passes its obstacle at 0.6 m "
+                    "and more); a plan in the loop expands at most 4000 nodes, its budget")
+    wayfinding: WayfindingConfig = pydantic.Field(
+        WayfindingConfig(), description="navigator: how the way to the destination is laid")
+    authority_margin: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.05, description="navigator: m the footprint keeps along the human's own path for him "
+                          "to lead")
+    stray_distance: pydantic.PositiveFloat = pydantic.Field(
+        0.5, description="navigator: m from its plan at which the chair is planned for afresh")
     map_period: pydantic.PositiveFloat = pydantic.Field(
         0.2, description="s between the lidar sweeps folded into the sensed map at the least (a "
                          "costmap's update rate; the mover tracker reads every sweep)")
+
+    @property
+    def grid_resolution(self) -> float:
+        """m per grid cell: ``resolution``, or its default for the layer in use."""
+        if self.resolution is not None:
+            return self.resolution
+        return 0.025 if self.navigator else DEFAULT_RESOLUTION
 
     @pydantic.model_validator(mode="after")
     def _margins(self) -> "DeliberativeConfig":
@@ -237,11 +269,12 @@ class Line:
 class Detour:
     maneuver: Maneuver
     path: WaypointPath
-    line: Line
+    line: Line | None  # the human's line it rejoins (None: the navigator's way to a destination)
     version: int  # the grid's version it was planned on
     confidence: float
     rejoin_progress: float  # m along the detour where it meets the line
     route_progress: float | None  # m along the route there (a route's detour)
+    way: object | None = None  # the navigator's Way (navigation/wayfinding.py), else None
 
 
 class DeliberativeLayer:
@@ -251,7 +284,8 @@ class DeliberativeLayer:
 
     def __init__(self, world: World | None, chair: DriveGeometry, settings: DeliberativeConfig,
                  level: float | None = None, route: WaypointPath | None = None,
-                 goal: Point | None = None, active: bool = True) -> None:
+                 goal: Point | None = None, active: bool = True,
+                 profile: DriveProfile | None = None) -> None:
         self.config = c = settings
         self.chair, self.route, self.goal, self.level, self.active = chair, route, goal, level, active
         self.inflation = inflation_for(chair, c.margin, c.discs)
@@ -268,7 +302,7 @@ class DeliberativeLayer:
             world = world.model_copy(update={"obstacles": (*world.obstacles, *c.stale)})
         if goal is not None:
             self._check_goal_on_map(world, goal)
-        self.grid = OccupancyGrid.from_world(world, c.resolution, self.inflation, covering=covering,
+        self.grid = OccupancyGrid.from_world(world, c.grid_resolution, self.inflation, covering=covering,
                                              padding=c.padding)
         self.planner = WaypointPlanner(self.grid, chair, c.margin, c.discs)
         self.recognizer = ManeuverRecognizer(c.recognition, targets=world.targets)
@@ -305,10 +339,10 @@ class DeliberativeLayer:
         :data:`MAX_MAP_CELLS`) is refused: ``goal`` is then no place in this world."""
         c = self.config
         span = 2 * c.padding + np.abs(np.subtract(goal, (world.start.x, world.start.y)))
-        cells = float(np.prod(np.ceil(span / c.resolution)))
+        cells = float(np.prod(np.ceil(span / c.grid_resolution)))
         if cells > MAX_MAP_CELLS:
             raise ConfigError(f"goal: ({goal[0]:g}, {goal[1]:g}) is too far from the start "
-                              f"({world.start.x:g}, {world.start.y:g}): a map to it at {c.resolution:g} m "
+                              f"({world.start.x:g}, {world.start.y:g}): a map to it at {c.grid_resolution:g} m "
                               f"would need {cells:.2g} cells, more than {MAX_MAP_CELLS:.0e}")
 
     # --- input --------------------------------------------------------------------------

@@ -32,13 +32,12 @@ from typing import Optional
 import numpy as np
 import pydantic
 from scipy import ndimage
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from ..config import ConfigError, StrictConfig
 from ..drive.profile import DriveProfile
 from ..plant.chair import DriveGeometry
 from . import footprint as fp
+from .cost_to_go import FreeSpace
 from .footprint import Footprint
 from .occupancy import OccupancyGrid
 from .waypoints import WaypointPath
@@ -57,22 +56,6 @@ def wrap(theta):
     """Angles wrapped to (−π, π], rad."""
     wrapped = np.pi - np.mod(np.pi - np.asarray(theta, dtype=float), TWO_PI)
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
-
-
-def _max_pool(values: np.ndarray, k: int) -> np.ndarray:
-    """The maximum over each k × k block of ``values`` (the last blocks may be partial)."""
-    nx, ny = values.shape
-    cx, cy = -(-nx // k), -(-ny // k)
-    out = np.empty((cx, cy))
-    fx, fy = nx // k, ny // k
-    out[:fx, :fy] = values[:fx * k, :fy * k].reshape(fx, k, fy, k).max(axis=(1, 3))
-    if fx < cx:
-        out[fx, :fy] = values[fx * k:, :fy * k].reshape(nx - fx * k, fy, k).max(axis=(0, 2))
-    if fy < cy:
-        out[:fx, fy] = values[:fx * k, fy * k:].reshape(fx, k, ny - fy * k).max(axis=(1, 2))
-    if fx < cx and fy < cy:
-        out[fx, fy] = values[fx * k:, fy * k:].max()
-    return out
 
 
 class HybridAStarConfig(StrictConfig):
@@ -274,44 +257,24 @@ class HybridAStarPlanner:
         key = (float(goal[0]), float(goal[1]), grid.version, id(grid))
         if key == self._heuristic_key:
             return
-        k = max(1, int(round(cfg.heuristic_cell / grid.resolution)))
-        pooled = _max_pool(grid.clearance_field, k)
-        cx, cy = pooled.shape
         h = grid.resolution * math.sqrt(2) / 2
+        span = cfg.preferred_clearance - cfg.margin
+
+        def factor(pooled: np.ndarray) -> np.ndarray:
+            # Cost-aware (as Smac's): a step costs its length times the clearance cost the
+            # footprint would pay there, its side gap read as the disc's clearance less half_width.
+            gap = pooled - foot.half_width
+            cost = 1.0 + cfg.clearance_weight * np.clip((cfg.preferred_clearance - gap) / span, 0.0, 1.0) ** 2
+            # Where the disc fits only if the grid reads low by more than its typical error (2h),
+            # the passage is most likely too narrow: dear, not shut (the search decides).
+            return np.where(pooled >= foot.half_width + cfg.margin - 2 * h, cost, _NARROW_FACTOR * cost)
+
         # A pose the footprint clears by the margin has its disc centre at least half_width +
         # margin from every obstacle; the grid may read that up to 4h low.
-        free = pooled >= foot.half_width + cfg.margin - 4 * h
-        cell = grid.resolution * k
-        ids = np.full((cx, cy), -1, dtype=np.int64)
-        count = int(free.sum())
-        ids[free] = np.arange(count)
-        # Cost-aware (as Smac's): a step costs its length times the clearance cost the
-        # footprint would pay there, its side gap read as the disc's clearance less half_width.
-        gap = pooled - foot.half_width
-        span = cfg.preferred_clearance - cfg.margin
-        factor = 1.0 + cfg.clearance_weight * np.clip((cfg.preferred_clearance - gap) / span, 0.0, 1.0) ** 2
-        # Where the disc fits only if the grid reads low by more than its typical error (2h),
-        # the passage is most likely too narrow: dear, not shut (the search decides).
-        factor = np.where(pooled >= foot.half_width + cfg.margin - 2 * h, factor, _NARROW_FACTOR * factor)
-        rows, cols, weights = [], [], []
-        for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
-            j0, j1 = max(0, -dj), cy - max(0, dj)
-            a = ids[0:cx - di, j0:j1]
-            b = ids[di:cx, j0 + dj:j1 + dj]
-            both = (a >= 0) & (b >= 0)
-            rows.append(a[both])
-            cols.append(b[both])
-            fa, fb = factor[0:cx - di, j0:j1][both], factor[di:cx, j0 + dj:j1 + dj][both]
-            weights.append(cell * math.hypot(di, dj) * 0.5 * (fa + fb))
-        graph = coo_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
-                           shape=(count, count)).tocsr()
-        xs = grid.origin[0] + cell * (np.arange(cx) + 0.5)
-        ys = grid.origin[1] + cell * (np.arange(cy) + 0.5)
-        near = np.hypot(xs[:, None] - goal[0], ys[None, :] - goal[1]) <= foot.centre_offset + cell
-        seeds = ids[near & free]
-        distance = np.full((cx, cy), np.inf)
-        if seeds.size and count:
-            distance[free] = dijkstra(graph, directed=False, indices=seeds, min_only=True)
+        space = FreeSpace(grid, foot.half_width + cfg.margin - 4 * h, cfg.heuristic_cell, factor)
+        k, free = space.k, space.free
+        near = np.hypot(space.xs[:, None] - goal[0], space.ys[None, :] - goal[1]) <= foot.centre_offset + space.cell
+        distance = space.distances(space.ids[near & free])
         self._heuristic, self._heuristic_k, self._heuristic_free = distance, k, free
         self._heuristic_key = key
 

@@ -87,6 +87,7 @@ from ..estimation.motion_model import tick_delta
 from ..navigation.blending import Arbitration, BlendedPlan, blended_plan
 from ..navigation.collision_monitor import Action, CollisionMonitor, MonitorConfig
 from ..navigation.deliberative import DeliberativeConfig, DeliberativeLayer
+from ..navigation.navigator import Navigator
 from ..navigation.waypoints import WaypointPath, human_only_window, on_branch
 from ..navigation.execution import ExecutionLayer, TimedPlan
 from ..navigation.human import human_control_signal
@@ -273,9 +274,10 @@ class NavigationNode(Node):
         self._sequencers: dict[float, Sequencer] = {}  # by R_a level
         self.path = WaypointPath(c.waypoints) if c.waypoints else None
         try:
-            self.deliberative = DeliberativeLayer(
+            layer = Navigator if c.deliberative.navigator else DeliberativeLayer
+            self.deliberative = layer(
                 context.world, context.chair, c.deliberative, level=c.fixed_level, route=self.path,
-                goal=c.destination, active=c.r_a_level < MODE_LEVELS[Mode.MANUAL])
+                goal=c.destination, active=c.r_a_level < MODE_LEVELS[Mode.MANUAL], profile=c.profile)
         except ConfigError as error:  # a goal off any map the layer can build
             raise ConfigError(f"{self.name}: {error}") from None
         self.guard_cuts = 0  # sequencer plans the guard cut short

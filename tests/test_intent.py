@@ -1,0 +1,121 @@
+"""The intent estimator: the human's destination from the stick, among the goal, the marked
+targets, the openings the map shows and the human's own line."""
+import math
+
+import numpy as np
+import pytest
+
+from wheelchair_sim.navigation.intent import (Destination, IntentConfig, IntentEstimator,
+                                              fixed_destinations, stick_path)
+from wheelchair_sim.navigation.occupancy import OccupancyGrid
+from wheelchair_sim.plant.chair import ChairSpec, DriveGeometry
+from wheelchair_sim.plant.world import World
+
+CHAIR = DriveGeometry.of(ChairSpec())
+HALF = 0.75  # m: a 1.5 m corridor
+
+
+def wall(name, a, b):
+    return {"type": "wall", "name": name, "start": a, "end": b, "thickness": 0.1, "height": 1.0}
+
+
+def t_junction() -> OccupancyGrid:
+    """A 1.5 m corridor along x to a T at x = 8: branches to +y (left) and −y (right)."""
+    world = World.model_validate({"obstacles": [
+        wall("left", [-1, HALF], [8 - HALF, HALF]), wall("right", [-1, -HALF], [8 - HALF, -HALF]),
+        wall("end", [8 + HALF, -7], [8 + HALF, 7]), wall("up", [8 - HALF, HALF], [8 - HALF, 7]),
+        wall("down", [8 - HALF, -HALF], [8 - HALF, -7]), wall("back", [-1, -HALF], [-1, HALF])]})
+    return OccupancyGrid.from_world(world, 0.05, padding=1.0)
+
+
+def drive(estimator, poses, demands, period=0.2):
+    """The estimate after feeding ``demands`` at ``poses``, one every ``period`` s."""
+    intent = None
+    for k, (pose, demand) in enumerate(zip(poses, demands)):
+        intent = estimator.update(period * (k + 1), pose, demand)
+    return intent
+
+
+def along_corridor_then_turn(sign: float):
+    """Poses down the corridor at 0.8 m/s to x = 6.4, then a turn toward one branch: the
+    poses a human's demand drives (the demand steering as it turns)."""
+    poses, demands = [], []
+    for x in np.arange(0.0, 6.4, 0.16):
+        poses.append((float(x), 0.0, 0.0))
+        demands.append((0.8, 0.0))
+    radius = 1.6
+    for angle in np.arange(0.0, 0.8, 0.1):  # the arc's first 0.8 rad
+        poses.append((6.4 + radius * math.sin(angle), sign * radius * (1 - math.cos(angle)), sign * angle))
+        demands.append((0.8, sign * 0.5))
+    return poses, demands
+
+
+@pytest.mark.parametrize("sign, side", [(1.0, "left"), (-1.0, "right")])
+def test_at_a_junction_the_branch_the_human_steers_toward_is_the_intent(sign, side):
+    estimator = IntentEstimator(t_junction(), CHAIR)
+    intent = drive(estimator, *along_corridor_then_turn(sign))
+    assert intent.destination.kind == "opening"
+    assert np.sign(intent.destination.position[1]) == sign, intent
+    assert intent.destination.position[0] > 7.0  # in the branch, not back down the corridor
+    beliefs = {d.position: b for d, b in intent.beliefs}
+    other = max(b for p, b in beliefs.items() if np.sign(p[1]) == -sign and p[0] > 7.0)
+    assert intent.confidence > other
+
+
+def test_the_openings_are_the_stretches_of_free_ground_at_their_radius():
+    estimator = IntentEstimator(t_junction(), CHAIR)
+    down_the_corridor = estimator.openings(np.array([2.0, 0.0, 0.0]))
+    assert len(down_the_corridor) == 1 and abs(down_the_corridor[0].position[1]) < 0.2
+    at_the_t = IntentEstimator(t_junction(), CHAIR).openings(np.array([7.6, 0.0, 0.0]))
+    ys = sorted(d.position[1] for d in at_the_t)
+    assert len(at_the_t) == 3 and ys[0] < -2 and ys[-1] > 2  # both branches and the way back
+
+
+def test_a_goal_the_human_drives_toward_gains_belief_and_one_driven_from_loses_it():
+    grid = OccupancyGrid.from_world(World(), 0.05, covering=[(10, 0), (-10, 0)], padding=1.0)
+    ahead = Destination("goal", "ahead", (10.0, 0.0))
+    behind = Destination("dock", "behind", (-10.0, 0.0))
+    estimator = IntentEstimator(grid, CHAIR, fixed=(ahead, behind))
+    poses = [(0.16 * k, 0.0, 0.0) for k in range(20)]
+    intent = drive(estimator, poses, [(0.8, 0.0)] * 20)
+    beliefs = dict(intent.beliefs)
+    assert beliefs[ahead] > 0.3 > 0.01 > beliefs[behind]
+
+
+def test_a_released_stick_gives_no_evidence():
+    estimator = IntentEstimator(t_junction(), CHAIR)
+    intent = drive(estimator, [(2.0, 0.0, 0.0)] * 20, [(0.0, 0.0)] * 20)
+    values = [b for _, b in intent.beliefs]
+    assert np.allclose(values, values[0])
+
+
+def test_the_human_s_line_is_a_destination_only_where_the_stick_s_path_is_free():
+    estimator = IntentEstimator(t_junction(), CHAIR)
+    free = estimator.update(0.2, (2.0, 0.0, 0.0), (0.8, 0.0))
+    assert any(d.kind == "line" for d, _ in free.beliefs)
+    into_the_wall = estimator.update(0.4, (2.0, 0.0, math.pi / 2), (0.8, 0.0))
+    assert not any(d.kind == "line" for d, _ in into_the_wall.beliefs)
+
+
+def test_the_stick_path_backwards_runs_behind_the_chair():
+    path = stick_path((0.0, 0.0, 0.0), -0.5, 0.0, 1.0, 0.1)
+    assert path[-1, 0] == pytest.approx(-1.0) and np.allclose(path[:, 2], 0.0)
+    forward = stick_path((0.0, 0.0, 0.0), 0.5, 0.5, 1.0, 0.1)
+    assert forward[-1, 1] > 0 and forward[-1, 2] == pytest.approx(1.0)
+
+
+def test_the_estimate_is_deterministic():
+    runs = [drive(IntentEstimator(t_junction(), CHAIR), *along_corridor_then_turn(1.0)) for _ in range(2)]
+    assert runs[0] == runs[1]
+
+
+def test_fixed_destinations_are_the_goal_the_docks_and_both_sides_of_each_doorway():
+    world = World.model_validate({"targets": [
+        {"type": "dock", "name": "table", "x": 3.0, "y": 1.0, "theta": 0.5},
+        {"type": "doorway", "name": "door", "x": 6.0, "y": 0.0, "theta": 0.0, "width": 0.9}]})
+    destinations = fixed_destinations((20.0, 0.0), None, world.targets, IntentConfig(door_beyond=1.5))
+    assert [d.kind for d in destinations] == ["goal", "dock", "doorway", "doorway"]
+    assert destinations[1].heading == 0.5
+    assert {d.position for d in destinations[2:]} == {(7.5, 0.0), (4.5, 0.0)}
+    route = fixed_destinations(None, (5.0, 5.0), ())
+    assert route == (Destination("route", "route's end", (5.0, 5.0)),)

@@ -1,0 +1,303 @@
+"""The navigator: one navigation step as a straight line, intent → plan → goal → authority.
+
+The deliberative layer (paper §2.1) with ``deliberative.navigator: true``
+(``docs/navigator.md``); the sequencer, the collision monitor and the execution layer below it
+are the same. Every update:
+
+1. **Authority** (:meth:`Navigator.human_path_free`): the path the human's stick alone drives
+   (its mean over ``line_window``) is checked with the chair's footprint rectangle along the
+   human's line (``intent.line_length`` m). While it keeps ``authority_margin``, the human
+   leads: the reference is his own path (or the scenario's route), whatever a planner would
+   prefer. Reversing, and driving at a marked dock, are his to lead too.
+2. **Intent** (:mod:`~wheelchair_sim.navigation.intent`): the beliefs over the candidate
+   destinations (the goal or route's end, the world's docks and doorways, the openings the map
+   shows, the human's own line while it is free), from the stick over time.
+3. **The plan** (:mod:`~wheelchair_sim.navigation.wayfinding`, over
+   :mod:`~wheelchair_sim.navigation.hybrid_astar`): where the human's path is not free, the
+   footprint-aware plan to the most probable destination a plan reaches, its maneuver label
+   and its confidence (the beliefs of the destinations it serves), which sets ``R_a``. Kept to
+   its end; dropped by the human steering hard along a free path, or slowing toward an
+   obstacle on purpose; laid afresh when the grid changes under it, when the chair strays from
+   it, or when its first stretch is driven, at most once per ``replan_period``; a failed plan
+   is not asked again until the chair, the grid or the intent has changed. No plan to any
+   plausible destination is STOP: the guard and the collision monitor stop the chair short.
+4. **The goal** (unchanged, :meth:`~.deliberative.DeliberativeLayer.rest_at_goal`): the plan
+   comes to rest at the goal; a release there and a push drive on.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage
+
+from ..config import ConfigError
+from ..drive.profile import DriveProfile
+from ..plant.chair import DriveGeometry
+from ..plant.world import Doorway, World
+from .deliberative import DeliberativeConfig, DeliberativeLayer, Detour, Decision, Point
+from .footprint import Footprint, clearance as footprint_gap
+from .hybrid_astar import HybridAStarPlanner
+from .intent import IntentEstimator, fixed_destinations, stick_path
+from .recognition import Maneuver
+from .waypoints import WaypointPath
+from .wayfinding import Wayfinder
+
+
+class Navigator(DeliberativeLayer):
+    """The intent-driven deliberative layer (see the module); built as the detour layer is."""
+
+    def __init__(self, world: World | None, chair: DriveGeometry, settings: DeliberativeConfig,
+                 level: float | None = None, route: WaypointPath | None = None,
+                 goal: Point | None = None, active: bool = True,
+                 profile: DriveProfile | None = None) -> None:
+        c = settings
+        world = world if world is not None else World()
+        self.footprint = Footprint.of(chair)
+        self.no_way: str | None = None  # why no plan reaches any destination (STOP), or None
+        self._failed_for = None  # (where, grid version, destination) of the last plan that failed
+        self._free = False  # the human's own path was free at the last update
+        self._path_gap = math.inf  # m: the least footprint gap along it then
+        self._intended_at = -math.inf  # when the intent was last updated (s)
+        super().__init__(world, chair, settings, level, route, goal, active, profile)
+        self.planner = HybridAStarPlanner(self.grid, self.footprint, c.planner, profile or DriveProfile())
+        route_end = tuple(route.path.waypoints[-1]) if route is not None else None
+        self.intent = IntentEstimator(self.grid, chair, c.intent,
+                                      fixed_destinations(goal, route_end, world.targets, c.intent))
+        self.wayfinder = Wayfinder(self.planner, self.intent, c.wayfinding,
+                                   tuple(t for t in world.targets if isinstance(t, Doorway)))
+
+    def check_start(self, pose) -> str | None:
+        """Whether the chair at ``pose`` overlaps an obstacle (cheap: call on every pose until
+        the chair first drives; the estimate may settle out of it)."""
+        pose = np.asarray(pose, dtype=float)
+        gap = float(footprint_gap(self.grid, pose[None, :3], math.inf, self.footprint)[0])
+        self._start_problem = None if gap > 0.0 else (
+            f"the chair at ({pose[0]:.2f}, {pose[1]:.2f}) is inside an obstacle (its footprint "
+            f"overlaps one by {-gap:.2f} m)")
+        return self.problem
+
+    def check_goal(self, pose) -> str | None:
+        """Whether a way leads from ``pose`` to the goal (at the first pose): the goal is on
+        free ground and in the same connected stretch of it as the chair (the intent's coarse
+        free space, eight neighbours; ``scipy.ndimage.label``, one pass, where a plan over the
+        whole way costs a hundred times more). The planner says what a plan can do."""
+        self._goal_problem = None
+        if self.goal is not None:
+            self._goal_problem = self._reachable(np.asarray(pose, dtype=float)[:2], np.asarray(self.goal, dtype=float))
+        return self.problem
+
+    def _reachable(self, start: np.ndarray, goal: np.ndarray) -> str | None:
+        where = f"goal ({goal[0]:.2f}, {goal[1]:.2f})"
+        grid, space = self.grid, self.intent.space
+        if not grid.contains(*goal):
+            return f"{where} is off the map (unknown ground)"
+        gi, gj = grid.to_cell(*goal)
+        if grid.occupied[gi, gj]:
+            return f"{where} is inside an obstacle"
+        room, needed = float(grid.clearance(*goal)), self.footprint.half_width
+        if room < needed - 2 * grid.resolution * math.sqrt(2):
+            return (f"{where} is {room:.2f} m from an obstacle; the chair, {2 * needed:.2f} m wide, "
+                    f"cannot stand there")
+        if not grid.contains(*start):
+            return None  # the chair off its own map: nothing to say of the way
+        labels, _ = ndimage.label(space.free, structure=np.ones((3, 3), dtype=bool))
+        (ci, cj, _), (ki, kj, _) = space.to_cell(*start), space.to_cell(*goal)
+        ours = int(labels[ci, cj])
+        if ours == 0:
+            # the chair stands close by a wall: its way starts from the free cells beside it
+            near = labels[max(ci - 5, 0):ci + 6, max(cj - 5, 0):cj + 6]
+            ours = int(near.max())
+            if ours == 0:
+                return None
+        theirs = int(labels[ki, kj]) or int(labels[max(ki - 2, 0):ki + 3, max(kj - 2, 0):kj + 3].max())
+        if theirs != ours:
+            return (f"{where}: no way from ({start[0]:.2f}, {start[1]:.2f}) is wide enough for the "
+                    f"chair ({2 * needed:.2f} m): the goal is walled in")
+        return None
+
+    def update(self, t: float, pose) -> Decision:
+        """The decision at time ``t`` (s) for the chair at ``pose`` ``[x, y, θ]`` (m, rad)."""
+        pose = np.asarray(pose, dtype=float)
+        if not np.all(np.isfinite(pose)) or pose.shape != (3,):
+            raise ConfigError(f"pose must be three finite numbers, got {pose!r}")
+        if not self._heard:
+            return self.decision
+        front = pose + np.array([self._front * math.cos(pose[2]), self._front * math.sin(pose[2]), 0.0])
+        recognition = self._recognition
+        if recognition is None or t - self._recognised_at >= self.config.recognition_period - 1e-9:
+            before = self.recognizer.current
+            recognition = self.recognizer.recognise(t, front, self._recognition_clearance)
+            self._recognition, self._recognised_at = recognition, t
+            if recognition.maneuver is not before and before is not None:
+                self.maneuver_changes += 1
+        maneuver = recognition.maneuver
+        confidence = recognition.confidence
+        if maneuver in (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT):
+            # the human's intent is to get round; the side is the layer's choice
+            confidence = recognition.belief[Maneuver.AVOID_LEFT] + recognition.belief[Maneuver.AVOID_RIGHT]
+        stop = None
+        if self.active:
+            before, self._free = self._free, (free := self.human_path_free(pose))
+            if t - self._intended_at >= self.config.recognition_period - 1e-9 or free != before:
+                self.intent.update(t, pose, self._demand, line_free=free)
+                self._intended_at = t
+            self._steer(t, pose, maneuver, free)
+            stop = self._come_in(t, pose)
+        if maneuver is Maneuver.APPROACH_OBSTACLE:
+            self._approaching = True
+        elif maneuver is not Maneuver.STOP:
+            self._approaching = False
+        detour = self.detour
+        if detour is not None:
+            path, confidence, shown = detour.path, detour.confidence, detour.maneuver
+        else:
+            path = self.approach or self.route
+            if self.active and self.no_way is not None:
+                shown, confidence = Maneuver.STOP, 1.0  # no way to any plausible destination
+            elif maneuver is Maneuver.APPROACH_OBSTACLE:
+                shown = maneuver
+            else:
+                shown = Maneuver.FREE_DRIVE if maneuver is not None else None
+                if self.active:
+                    confidence = self.intent.intent.confidence
+        confidence = self._hold_confidence(t, confidence)
+        self.decision = Decision(shown, confidence, path, self._level(confidence),
+                                 self._guard(Maneuver.APPROACH_OBSTACLE if self._approaching else shown),
+                                 self.problem, stop)
+        return self.decision
+
+    def _steer(self, t: float, pose: np.ndarray, maneuver: Maneuver | None, free: bool) -> None:
+        """Keep, end, drop or (re)lay the plan to the intended destination.
+
+        The human leads while the path their stick alone drives keeps ``authority_margin``
+        along the human's line (:meth:`human_path_free`); where it does not, the plan to
+        the intended destination leads (:class:`~.wayfinding.Wayfinder`), kept to its end.
+        Only the human drops it early: by slowing toward an obstacle on purpose
+        (APPROACH_OBSTACLE), or by steering at ``override_turn`` or more for ``override_time``
+        along a path that is free. It is laid afresh when the grid changes under it, when the
+        chair has strayed from it, or when it was only the first stretch of the way; all at
+        most once per ``replan_period`` s."""
+        c = self.config
+        detour = self.detour
+        if detour is not None:
+            progress = detour.path.locate(pose[0], pose[1])
+            steering = self._steering_since is not None and t - self._steering_since >= c.override_time
+            if progress >= detour.rejoin_progress:
+                self._end_detour()
+                detour = None
+                if not free and t - self._last_plan >= c.replan_period:
+                    self._lay(t, pose)  # the first stretch driven: the next one
+                return
+            if maneuver is Maneuver.APPROACH_OBSTACLE and (detour.way is None or detour.way.destination.kind != "dock"):
+                self.detour = None  # the human slows toward it on purpose: no way forced
+                return
+            if steering and free:
+                self.detour = None  # the human steers where it is free: theirs is the way now
+                self.overrides += 1
+                self._last_plan = t
+                return
+            if detour.way is not None:
+                detour.confidence = max(detour.confidence, detour.way.confidence)
+            strayed = float(np.min(np.hypot(*(detour.path.path.configurations(
+                np.array([progress]))[0, :2] - pose[:2])))) > c.stray_distance
+            if t - self._last_plan >= c.replan_period and (strayed or detour.version != self.grid.version):
+                self._last_plan = t
+                if not strayed and (detour.way is None or self.wayfinder.still_clear(detour.way, progress)):
+                    detour.version = self.grid.version  # what changed is not in its way
+                else:
+                    self._lay(t, pose)
+            return
+        if self.approach is not None or self.arrived is not None:
+            return  # the way in to the goal is clear: what lies beyond the goal is not in the way
+        if free:
+            self.no_way = None
+            return
+        if t - self._last_plan >= c.replan_period and not self._same_as_failed(pose):
+            self._last_plan = t
+            self._lay(t, pose)
+
+    def human_path_free(self, pose: np.ndarray) -> bool:
+        """Whether the path the stick alone drives from ``pose`` (the mean demand over
+        ``line_window``, a tremor averaged out) keeps the footprint ``authority_margin`` m
+        from the grid's obstacles along the human's line (``intent.line_length`` m; off the
+        map: nothing known)."""
+        c = self.config
+        self._path_gap = math.inf
+        v, omega = self.recognizer.intent(c.line_window)
+        if v < c.recognition.still_speed:
+            # standing, turning on the spot or reversing: the human's to lead (a plan drives
+            # forward), the collision monitor his guard
+            return True
+        if abs(omega) < c.straight_turn:
+            omega = 0.0
+        path = stick_path(pose, v, omega, c.intent.line_length, self.grid.resolution * 2)
+        if self._docking(path):
+            return True  # at a marked dock: the human docks, the guard keeps dock_margin
+        gaps = footprint_gap(self.grid, path, math.inf, self.footprint, needed=c.guard_margin)
+        self._path_gap = float(np.min(gaps))
+        return self._path_gap >= c.authority_margin
+
+    def _docking(self, path: np.ndarray) -> bool:
+        """Whether the stick's path runs to a marked dock (within the recognizer's
+        ``dock_radius`` of its place): docking and avoiding look alike until the human slows."""
+        radius = self.config.recognition.dock_radius
+        return any(float(np.min(np.hypot(path[:, 0] - d.x, path[:, 1] - d.y))) <= radius
+                   for d in self.recognizer.docks)
+
+    def _lay(self, t: float, pose: np.ndarray) -> None:
+        """Lay the plan to the intended destination (or the next that a plan reaches)."""
+        way, failures = self.wayfinder.lay(pose, self.intent.intent)
+        self.plans += 1
+        for message in failures:
+            self._failed(t, message)
+        if way is None:
+            self.detour = None
+            self.no_way = "; ".join(failures) or "no way"
+            self._failed_for = (pose[:2].copy(), self.grid.version, self._intended())
+            return
+        self.no_way, self._failed_for = None, None
+        path = way.path
+        self.detour = Detour(way.maneuver, path, None, self.grid.version, way.confidence,
+                             path.path.length - (0.1 if way.complete else 0.5), None, way)
+        self.detours.append((round(t, 3), way.maneuver, path))
+
+    def _intended(self):
+        intent = self.intent.intent
+        return intent.destination.name if intent.destination is not None else None
+
+    def _same_as_failed(self, pose: np.ndarray) -> bool:
+        """Whether a plan would be asked for what the last, failed, one was: the chair within
+        ``stray_distance`` of where it was, the grid and the intended destination the same
+        (the search is deterministic: it would fail again, at the same cost)."""
+        failed = self._failed_for
+        return (failed is not None and math.dist(failed[0], pose[:2]) < self.config.stray_distance
+                and failed[1] == self.grid.version and failed[2] == self._intended())
+
+    def _clear(self, path: WaypointPath) -> bool:
+        """Whether ``path`` keeps the footprint the planner's margin from the grid's obstacles."""
+        s = np.arange(0.0, path.path.length, self.grid.resolution)
+        margin = self.planner.config.margin
+        gaps = footprint_gap(self.grid, path.path.configurations(s), math.inf, self.footprint, needed=margin)
+        return bool(np.min(gaps) >= margin)
+
+    def _guard(self, maneuver: Maneuver | None) -> float | None:
+        """The guard's margin (m): ``dock_margin`` while the human docks, ``door_margin``
+        through a doorway, and no more than the plan in force keeps itself (its least gap, less
+        a little: the planner has checked it), what the human's own path keeps while he leads
+        on it (at least ``authority_margin``), else ``guard_margin``."""
+        if not self.active:
+            return None
+        if maneuver is Maneuver.APPROACH_OBSTACLE:
+            return self.config.dock_margin
+        if maneuver is Maneuver.PASS_DOOR:
+            return self.config.door_margin
+        way = self.detour.way if self.detour is not None else None
+        if way is not None:
+            return min(self.config.guard_margin, max(self.config.door_margin, 0.8 * way.clearance))
+        if self._free and self.no_way is None:
+            # the human leads on a path that keeps authority_margin: the guard keeps what the
+            # path keeps (less a little), up to guard_margin
+            return min(self.config.guard_margin, max(self.config.authority_margin, self._path_gap - 0.03))
+        return self.config.guard_margin
+

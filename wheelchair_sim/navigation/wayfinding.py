@@ -1,0 +1,244 @@
+"""The way to where the human is going: an SE(2) plan to the intended destination, as the
+sequencer's reference, labelled with the maneuver it is and how sure the team is of it.
+
+Given the intent (:mod:`~wheelchair_sim.navigation.intent`: the candidate destinations and
+their beliefs), the most probable destination that a plan reaches is planned for with the
+footprint-aware Hybrid A* (:mod:`~wheelchair_sim.navigation.hybrid_astar`); failing that the
+next, up to ``tries``. The plan's first forward stretch becomes the way-points of the DL's own
+B-spline (:func:`~wheelchair_sim.navigation.hybrid_astar.forward_waypoints`, the spline checked
+with the footprint); a destination whose plan starts backwards is reported, not driven (the
+human backs out: the sequencer tracks forward paths). Its **maneuver**: APPROACH_OBSTACLE to a
+dock, PASS_DOOR through a marked doorway, else AVOID_LEFT or AVOID_RIGHT by the side on which
+it leaves the human's straight line, FREE_DRIVE where it keeps to it. Its **confidence**: the
+belief of every candidate the plan serves (a place whose cost-to-go falls along the plan's
+first metres by at least ``serve_ratio`` of the way driven; an opening the plan leads
+through), so a plan that goes where most of the
+likely destinations lie is trusted most (``docs/intent.md``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pydantic
+
+from ..config import StrictConfig
+from ..plant.world import Doorway
+from .footprint import Footprint, clearance as footprint_gap
+from .hybrid_astar import HybridAStarPlanner
+from .intent import Destination, Intent, IntentEstimator
+from .recognition import Maneuver
+from .waypoints import WaypointPath
+
+
+class WayfindingConfig(StrictConfig):
+    """How the way to the destination is laid (lengths in m)."""
+
+    tries: pydantic.conint(ge=1, le=10) = pydantic.Field(
+        3, description="destinations tried, most probable first, before there is no way")
+    serve_length: pydantic.PositiveFloat = pydantic.Field(
+        2.0, description="m of the plan's start that must serve a destination")
+    serve_ratio: pydantic.confloat(gt=0.0, le=1.0) = pydantic.Field(
+        0.7, description="share of that way its cost-to-go must fall by")
+    door_near: pydantic.PositiveFloat = pydantic.Field(
+        0.5, description="m: a plan passing this close to a marked doorway's centre passes the door")
+    prune_clearance: pydantic.PositiveFloat = pydantic.Field(
+        0.7, description="m: a shortcut keeps the plan's own gap to obstacles, up to this")
+    prune_give: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.05, description="m a shortcut may come closer than the plan did")
+    waypoint_spacing: pydantic.PositiveFloat = pydantic.Field(
+        0.5, description="m between the way-points along the pruned plan's straight pieces")
+    straight_tolerance: pydantic.PositiveFloat = pydantic.Field(
+        0.15, description="m off the human's straight line a plan may stray and still keep to it")
+
+
+@dataclass(frozen=True)
+class Way:
+    """A plan laid: the ``destination``, the sequencer's ``path`` (its first forward stretch),
+    the full SE(2) ``poses`` (K, 3), its ``maneuver`` and ``confidence``, its least footprint
+    ``clearance`` (m), and whether it ends at the destination (else a reverse stretch or a
+    turn follows, to be planned for when the chair gets there)."""
+
+    destination: Destination
+    path: WaypointPath
+    poses: np.ndarray
+    maneuver: Maneuver
+    confidence: float
+    clearance: float
+    complete: bool
+
+
+class Wayfinder:
+    """Lays the way to the intended destination (see the module)."""
+
+    def __init__(self, planner: HybridAStarPlanner, intent: IntentEstimator,
+                 config: WayfindingConfig | None = None, doorways: tuple[Doorway, ...] = ()) -> None:
+        self.planner, self.intent = planner, intent
+        self.config = config or WayfindingConfig()
+        self.doorways = tuple(doorways)
+        self.footprint: Footprint = planner.footprint
+
+    def lay(self, pose: np.ndarray, intent: Intent) -> tuple[Way | None, list[str]]:
+        """The way for the chair at ``pose`` to the most probable destination it reaches, and
+        why the more probable ones were not taken (one line each)."""
+        ranked = sorted((pair for pair in intent.beliefs if pair[0].kind != "line"),
+                        key=lambda pair: -pair[1])
+        failures = []
+        for destination, _ in ranked[:self.config.tries]:
+            way, problem = self._plan(pose, destination, intent)
+            if way is not None:
+                return way, failures
+            failures.append(f"{destination.name}: {problem}")
+        if not ranked:
+            failures.append("no destination: the map shows no way on and no goal is given")
+        return None, failures
+
+    def still_clear(self, way: Way, progress: float) -> bool:
+        """Whether the rest of ``way``'s path (from ``progress`` m on) keeps the planner's margin
+        on the grid as it stands now."""
+        path = way.path.path
+        s = np.arange(progress, path.length, self.planner.grid.resolution)
+        if s.size == 0:
+            return True
+        margin = self.planner.config.margin
+        gaps = footprint_gap(self.planner.grid, path.configurations(s), 0.0, self.footprint, needed=margin)
+        return bool(np.min(gaps) >= margin)
+
+    # --- one destination ----------------------------------------------------------------
+
+    def _plan(self, pose: np.ndarray, destination: Destination, intent: Intent) -> tuple[Way | None, str]:
+        plan = self.planner.plan(pose, destination.position, destination.heading)
+        if not plan.found:
+            return None, plan.message
+        stretches = [(direction, poses) for direction, poses in plan.stretches() if direction != 0]
+        if not stretches:
+            return None, "already there"
+        direction, poses = stretches[0]
+        if direction < 0:
+            return None, ("it is reachable backwards only: back out first (the plan starts with "
+                          f"{np.sum(np.hypot(*np.diff(poses[:, :2], axis=0).T)):.1f} m in reverse)")
+        path = self._spline(poses)
+        if path is None:
+            return None, "no smooth path along the plan keeps the margin"
+        waypoints = path.path.waypoints
+        complete = len(stretches) == 1
+        return Way(destination, path, plan.poses, self._maneuver(pose, destination, path),
+                   self._confidence(destination, plan.poses, intent), float(plan.clearance), complete), ""
+
+    def _spline(self, poses: np.ndarray) -> WaypointPath | None:
+        """The DL's B-spline along a forward stretch of the plan: its poses pruned by line of
+        sight (from each way-point, the farthest later pose the straight way to which keeps the
+        footprint as clear as the plan kept it there, up to ``prune_clearance``: the spline
+        straightens the search's wiggles and never comes closer to anything than the plan
+        did), way-points every ``waypoint_spacing`` m along the straight pieces between, then
+        the spline checked with the footprint every grid cell, the plan's own poses inserted
+        where it comes closer than the plan nearby does (less ``prune_give``, at least the
+        planner's margin)."""
+        grid, margin = self.planner.grid, self.planner.config.margin
+        keep = np.concatenate([[True], np.hypot(*np.diff(poses[:, :2], axis=0).T) > 1e-6])
+        poses = poses[keep]
+        if len(poses) < 2:
+            return None
+        c = self.config
+        plan_gaps = np.minimum(footprint_gap(grid, poses, 0.0, self.footprint, needed=c.prune_clearance),
+                               c.prune_clearance)
+        kept = self._prune(poses, plan_gaps)
+        for _ in range(30):
+            path = WaypointPath(self._densify(poses[kept, :2]), start_heading=float(poses[0, 2]))
+            along = np.arange(0.0, path.path.length, grid.resolution)
+            samples = path.path.configurations(along)
+            # as clear as the plan is nearby (less the give), and never less than the margin
+            nearest = np.argmin(np.hypot(samples[:, None, 0] - poses[None, :, 0],
+                                         samples[:, None, 1] - poses[None, :, 1]), axis=1)
+            needed = np.maximum(plan_gaps[nearest] - c.prune_give, margin)
+            gaps = footprint_gap(grid, samples, 0.0, self.footprint, needed=float(np.max(needed)))
+            failing = gaps < needed
+            if not failing.any():
+                return path
+            # the plan's own poses where the spline strays too close become way-points
+            fresh = sorted(set(nearest[failing].tolist()) - set(kept))
+            if not fresh:
+                return None
+            kept = sorted(set(kept) | set(fresh[::max(1, len(fresh) // 8)]))
+        return None
+
+    def _densify(self, vertices: np.ndarray) -> np.ndarray:
+        """The polyline through ``vertices`` with points every ``waypoint_spacing`` m at the
+        most along its straight pieces: a spline through evenly spaced points follows the
+        polyline, where one through far and near points alike overshoots."""
+        spacing = self.config.waypoint_spacing
+        points = [vertices[0]]
+        for a, b in zip(vertices[:-1], vertices[1:]):
+            count = max(1, int(math.ceil(math.dist(a, b) / spacing)))
+            points += [a + (b - a) * k / count for k in range(1, count + 1)]
+        # no two points much closer than the spacing (a kink): of two, the later stays
+        kept = [points[0]]
+        for point in points[1:]:
+            if math.dist(kept[-1], point) < spacing / 3 and len(kept) > 1:
+                kept[-1] = point
+            elif math.dist(kept[-1], point) > 1e-6:
+                kept.append(point)
+        return np.array(kept)
+
+    def _prune(self, poses: np.ndarray, gaps: np.ndarray) -> list[int]:
+        """Indices of ``poses`` (their footprint ``gaps``, m, capped) kept as way-points:
+        line-of-sight pruning (see :meth:`_spline`)."""
+        c, grid = self.config, self.planner.grid
+        kept, anchor, last = [0], 0, len(poses) - 1
+        step = max(1, len(poses) // 400)  # poses are a few cm apart: try every few
+        while anchor < last:
+            reach = min(anchor + step, last)
+            probe = reach
+            while probe < last:
+                probe = min(probe + step, last)
+                a, b = poses[anchor, :2], poses[probe, :2]
+                length = math.dist(a, b)
+                heading = math.atan2(b[1] - a[1], b[0] - a[0])
+                t = np.linspace(0.0, 1.0, max(2, int(math.ceil(length / 0.1)) + 1))
+                line = np.column_stack([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), np.full_like(t, heading)])
+                needed = float(np.min(gaps[anchor:probe + 1])) - c.prune_give
+                if float(np.min(footprint_gap(grid, line, 0.0, self.footprint, needed=needed))) < needed:
+                    break
+                reach = probe
+            kept.append(reach)
+            anchor = reach
+        return kept
+
+    def _maneuver(self, pose: np.ndarray, destination: Destination, path: WaypointPath) -> Maneuver:
+        if destination.kind == "dock":
+            return Maneuver.APPROACH_OBSTACLE
+        points = path.path.configurations(np.linspace(0.0, path.path.length, 50))
+        for door in self.doorways:
+            if float(np.min(np.hypot(points[:, 0] - door.x, points[:, 1] - door.y))) <= self.config.door_near:
+                return Maneuver.PASS_DOOR
+        # the side it leaves the human's straight line on: the largest offset across it
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        across = -s * (points[:, 0] - pose[0]) + c * (points[:, 1] - pose[1])
+        ahead = c * (points[:, 0] - pose[0]) + s * (points[:, 1] - pose[1])
+        across = np.where(ahead > 0.0, across, 0.0)
+        widest = float(across[int(np.argmax(np.abs(across)))])
+        if abs(widest) <= self.config.straight_tolerance:
+            return Maneuver.FREE_DRIVE
+        return Maneuver.AVOID_LEFT if widest > 0 else Maneuver.AVOID_RIGHT
+
+    def _confidence(self, destination: Destination, poses: np.ndarray, intent: Intent) -> float:
+        """The belief of the destinations the plan (its SE(2) ``poses``) serves: its own, an
+        opening it leads through, a place whose cost-to-go falls along its first
+        ``serve_length`` m by ``serve_ratio`` of the way at least."""
+        c = self.config
+        steps = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(poses[:, :2], axis=0).T))])
+        first = poses[steps <= c.serve_length]
+        start, end, length = first[0, :2], first[-1, :2], float(min(steps[-1], c.serve_length))
+        space, served = self.intent.space, 0.0
+        for candidate, belief in intent.beliefs:
+            if candidate == destination:
+                served += belief
+            elif candidate.kind == "opening":
+                served += belief if self.intent.leads_through(candidate, poses[:, :2]) else 0.0
+            elif candidate.kind != "line" and length > 0.0:
+                field = self.intent.field(candidate)
+                gain = float(space.at(field, start[0], start[1]) - space.at(field, end[0], end[1]))
+                if math.isfinite(gain) and gain >= c.serve_ratio * length:
+                    served += belief
+        return min(1.0, served)
