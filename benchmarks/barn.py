@@ -95,10 +95,14 @@ def parse_worlds(text: str, available: Sequence[int] | None = None) -> list[int]
     return worlds
 
 
-def scenario_document(index: int, scale: float = SCALE, seed: int = 1) -> dict[str, Any]:
-    """World ``index`` at ``scale`` as a scenario document (what a scenario file holds)."""
+def scenario_document(index: int, scale: float = SCALE, seed: int = 1, navigator: bool = False) -> dict[str, Any]:
+    """World ``index`` at ``scale`` as a scenario document (what a scenario file holds);
+    ``navigator``: with the navigator as the deliberative layer (``docs/navigator.md``)."""
     limit = PUSH_AT + time_limit(scale)
     goal = [round(v, 6) for v in barn_goal(scale)]
+    navigation = {"mode": "shared", "goal": goal}
+    if navigator:
+        navigation["deliberative"] = {"navigator": True}
     return {
         "description": f"BARN world {index} at scale {scale:g}: the human pushes straight ahead "
                        "at 0.8 m/s and never steers; shared control",
@@ -110,7 +114,7 @@ def scenario_document(index: int, scale: float = SCALE, seed: int = 1) -> dict[s
              "params": {"localization": {"rate_hz": 2.0, "position_sigma": 0.02, "heading_sigma": 0.01}}},
             {"name": "estimator", "type": "estimator", "node_id": 4},
             {"name": "navigation", "type": "navigation", "node_id": 1,
-             "params": {"mode": "shared", "goal": goal}},
+             "params": navigation},
             {"name": "joystick", "type": "scripted_joystick", "node_id": 2,
              "params": {"script": [{"t": 0.0, "forward": 0, "turn": 0},
                                    {"t": PUSH_AT, "forward": HUMAN_FORWARD, "turn": 0}]}},
@@ -120,13 +124,14 @@ def scenario_document(index: int, scale: float = SCALE, seed: int = 1) -> dict[s
     }
 
 
-def write_scenarios(folder: Path, worlds: Iterable[int], scale: float, seed: int) -> dict[int, Path]:
+def write_scenarios(folder: Path, worlds: Iterable[int], scale: float, seed: int,
+                    navigator: bool = False) -> dict[int, Path]:
     """Each world's scenario file in ``folder`` (``barn_NNN.yaml``)."""
     folder.mkdir(parents=True, exist_ok=True)
     paths = {}
     for index in worlds:
         path = folder / f"barn_{index:03d}.yaml"
-        path.write_text(yaml.safe_dump(scenario_document(index, scale, seed), sort_keys=False))
+        path.write_text(yaml.safe_dump(scenario_document(index, scale, seed, navigator), sort_keys=False))
         paths[index] = path
     return paths
 
@@ -317,6 +322,8 @@ def options(argv: Sequence[str] | None = None) -> argparse.Namespace:
                         help="worker processes (default: the cores)")
     parser.add_argument("--out", type=Path, help="keep runs.csv and each run's files here")
     parser.add_argument("--seed", type=int, default=1, help="the runs' seed (default 1)")
+    parser.add_argument("--navigator", action="store_true",
+                        help="the navigator as the deliberative layer (docs/navigator.md)")
     args = parser.parse_args(argv)
     if not args.scale > 0 or args.scale != args.scale or args.scale == float("inf"):
         parser.error(f"--scale {args.scale:g}: must be a positive number")
@@ -344,7 +351,7 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
         out = args.out if args.out is not None else Path(scratch)
         out.mkdir(parents=True, exist_ok=True)
         results = sweep.Results.open(out, resume=False)
-        files = write_scenarios(out / "scenarios", args.world_list, args.scale, args.seed)
+        files = write_scenarios(out / "scenarios", args.world_list, args.scale, args.seed, args.navigator)
         todo = [sweep.RunTask(sweep.Run(run_id(index), {}, args.seed), str(path.resolve()),
                               keep_dir=str(out / "runs" / run_id(index)))
                 for index, path in files.items()]

@@ -119,7 +119,8 @@ def test_a_chair_stopped_at_the_wall_can_always_back_and_turn_away():
     grid = hallway()
     monitor = CollisionMonitor(grid, CHAIR, PROFILE)
     pose = (0.0, HALF - 0.02 - CHAIR.footprint_front, math.pi / 2)  # 2 cm from the wall
-    assert monitor.check(pose, 0.5, 0.0).action is Action.STOP
+    forward = monitor.check(pose, 0.5, 0.0)
+    assert forward.action in (Action.LIMIT, Action.STOP) and (forward.v, forward.omega) == (0.0, 0.0)
     back = monitor.check(pose, -0.4, 0.0)
     assert back.action is Action.PASS and back.v == -0.4
     poses = drive(monitor, pose, lambda t: (-0.4, 0.0), 2.0)
@@ -165,3 +166,19 @@ def test_its_settings_are_checked():
     with pytest.raises(ValueError):
         MonitorConfig(stop_margin=-0.1)
     assert issubclass(ConfigError, ValueError)
+
+
+def test_a_creep_toward_the_wall_is_stopped_at_the_margin_not_let_through():
+    monitor = CollisionMonitor(hallway(), CHAIR, PROFILE)
+    pose = (0.0, HALF - 0.06 - CHAIR.footprint_front, math.pi / 2)  # 6 cm from the wall
+    poses = drive(monitor, pose, lambda t: (0.003, 0.0), 20.0)  # 3 mm/s for 20 s: 6 cm
+    assert min(wall_gap(p) for p in poses) > 0.0
+
+
+def test_a_reversal_sweeps_the_way_the_chair_still_rolls():
+    monitor = CollisionMonitor(hallway(), CHAIR, PROFILE)
+    # rolling at 1 m/s toward the wall, 0.35 m short of it: backing off is asked
+    pose = (0.0, HALF - 0.35 - CHAIR.footprint_front, math.pi / 2)
+    verdict = monitor.check(pose, -0.3, 0.0, current=(1.0, 0.0))
+    rolled = monitor.sweep(pose, 0.0, 0.0, current=(1.0, 0.0))
+    assert verdict.clearance <= float(np.min(monitor.clearance(rolled))) + 1e-9

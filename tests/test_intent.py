@@ -68,7 +68,7 @@ def test_the_openings_are_the_stretches_of_free_ground_at_their_radius():
     assert len(down_the_corridor) == 1 and abs(down_the_corridor[0].position[1]) < 0.2
     at_the_t = IntentEstimator(t_junction(), CHAIR).openings(np.array([7.6, 0.0, 0.0]))
     ys = sorted(d.position[1] for d in at_the_t)
-    assert len(at_the_t) == 3 and ys[0] < -2 and ys[-1] > 2  # both branches and the way back
+    assert len(at_the_t) == 2 and ys[0] < -2 and ys[-1] > 2  # both branches (the way back is behind)
 
 
 def test_a_goal_the_human_drives_toward_gains_belief_and_one_driven_from_loses_it():
@@ -85,8 +85,8 @@ def test_a_goal_the_human_drives_toward_gains_belief_and_one_driven_from_loses_i
 def test_a_released_stick_gives_no_evidence():
     estimator = IntentEstimator(t_junction(), CHAIR)
     intent = drive(estimator, [(2.0, 0.0, 0.0)] * 20, [(0.0, 0.0)] * 20)
-    values = [b for _, b in intent.beliefs]
-    assert np.allclose(values, values[0])
+    priors = np.array([estimator.config.priors[d.kind] for d, _ in intent.beliefs])
+    assert np.allclose([b for _, b in intent.beliefs], priors / priors.sum())  # the priors alone
 
 
 def test_the_human_s_line_is_a_destination_only_where_the_stick_s_path_is_free():

@@ -33,6 +33,7 @@ from .planner import footprint_outline
 
 _SCALES = (0.7, 0.5, 0.35, 0.2, 0.1)  # the shares of a failing command tried, in turn
 _STEP = 0.04  # m of arc (and its equal in rad at the footprint's reach) between swept poses
+_SAME = 1e-6  # m: a sweep whose least gap is the present one to this gets no closer (a creep does)
 
 
 class MonitorConfig(StrictConfig):
@@ -40,9 +41,9 @@ class MonitorConfig(StrictConfig):
 
     enabled: bool = pydantic.Field(True, description="in every mode but manual")
     stop_margin: pydantic.confloat(ge=0.0, le=0.5) = pydantic.Field(
-        0.04, description="m the swept footprint keeps from every obstacle")
+        0.02, description="m the swept footprint keeps from every obstacle (below the planner's 0.03 m)")
     slowdown_margin: pydantic.confloat(ge=0.0, le=1.0) = pydantic.Field(
-        0.08, description="m within which the command is scaled by slowdown_ratio")
+        0.06, description="m within which the command is scaled by slowdown_ratio (a 0.9 m door reads 0.07 m and more)")
     slowdown_ratio: pydantic.confloat(gt=0.0, le=1.0) = pydantic.Field(
         0.6, description="share of the command kept in the slow-down zone")
     reaction_time: pydantic.confloat(ge=0.0, le=1.0) = pydantic.Field(
@@ -156,11 +157,11 @@ class CollisionMonitor:
             return self._count(Verdict(v, omega, Action.PASS, room - self._reach))  # nothing near
         now = float(self.clearance(np.asarray(pose, dtype=float)[None, :3])[0])
         asked = self._gap(pose, v, omega, current)
-        if asked >= c.slowdown_margin or asked >= now - 1e-3:
+        if asked >= c.slowdown_margin or asked >= now - _SAME:
             return self._count(Verdict(v, omega, Action.PASS, asked))
         if asked >= c.stop_margin:
             slow = self._gap(pose, v * c.slowdown_ratio, omega * c.slowdown_ratio, current)
-            if slow >= c.stop_margin or slow >= now - 1e-3:
+            if slow >= c.stop_margin or slow >= now - _SAME:
                 return self._count(Verdict(v * c.slowdown_ratio, omega * c.slowdown_ratio, Action.SLOW, asked))
         # slower, still turning as asked (a chair that faces a wall turns away from it at
         # once), then slower in both channels alike (the same curvature)
@@ -168,12 +169,16 @@ class CollisionMonitor:
         for share_v, share_omega in ([(share, 1.0) for share in _SCALES] + [(share, share) for share in _SCALES]
                                      + [(0.0, 0.0)]):
             gap = self._gap(pose, v * share_v, omega * share_omega, current)
-            if gap >= c.stop_margin or gap >= now - 1e-3:
+            if gap >= c.stop_margin or gap >= now - _SAME:
                 return self._count(Verdict(v * share_v, omega * share_omega, Action.LIMIT, asked))
         return self._count(Verdict(0.0, 0.0, Action.STOP, asked))
 
     def _gap(self, pose, v: float, omega: float, current: tuple[float, float]) -> float:
-        return float(np.min(self.clearance(self.sweep(pose, v, omega, current))))
+        gap = float(np.min(self.clearance(self.sweep(pose, v, omega, current))))
+        if v * current[0] < 0.0 or omega * current[1] < 0.0:
+            # a reversal: the chair rolls on the way it goes before it turns back
+            gap = min(gap, float(np.min(self.clearance(self.sweep(pose, 0.0, 0.0, current)))))
+        return gap
 
     def _count(self, verdict: Verdict) -> Verdict:
         self.counts[verdict.action] += 1

@@ -26,7 +26,7 @@ stick's path is free that far: it wastes nothing by construction, so it is charg
 prior weighs a destination by its kind (``priors``: the scenario's goal four times an
 opening's double). A chair that stands, or a stick at rest, gives no evidence. The estimate's most probable
 destination and its probability are the intent and the confidence that the deliberative
-layer hands on (``docs/intent.md``).
+layer hands on (``docs/navigator.md``).
 """
 from __future__ import annotations
 

@@ -13,7 +13,7 @@ it leaves the human's straight line, FREE_DRIVE where it keeps to it. Its **conf
 belief of every candidate the plan serves (a place whose cost-to-go falls along the plan's
 first metres by at least ``serve_ratio`` of the way driven; an opening the plan leads
 through), so a plan that goes where most of the
-likely destinations lie is trusted most (``docs/intent.md``).
+likely destinations lie is trusted most (``docs/navigator.md``).
 """
 from __future__ import annotations
 

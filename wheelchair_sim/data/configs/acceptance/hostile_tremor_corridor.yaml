@@ -1,6 +1,7 @@
 # A strong tremor in a 1.2 m corridor (27.5 cm a side for the 0.65 m chair): the human pushes at
 # 0.8 m/s down the corridor with a 6 Hz tremor of 250 (a quarter of full scale, RMS) on both axes.
-# Shared mode: no contact, no heading swing.
+# Shared mode, no goal (the human leads down the corridor): no contact, no heading swing,
+# and the chair gets on down it (at least 8 m in the 15 s pushed).
 description: a strong tremor in a 1.2 m corridor, shared control
 seed: 1
 duration: 16.0
@@ -32,7 +33,6 @@ nodes:
   node_id: 1
   params:
     mode: shared
-    goal: [12, 0]
 - name: joystick
   type: human
   node_id: 2
@@ -49,4 +49,5 @@ criteria:
 - {criterion: no_collision}
 - {criterion: min_clearance, metres: 0.0}
 - {criterion: max_heading_swings, count: 2}
+- {criterion: goal, position: [9, 0], tolerance: 1.0, within: 16}
 expected_verdict: pass
