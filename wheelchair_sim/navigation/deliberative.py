@@ -422,6 +422,26 @@ class DeliberativeLayer:
             raise ConfigError(f"pose must be three finite numbers, got {pose!r}")
         if not self._heard:
             return self.decision
+        recognition = self._recognise(t, pose)
+        maneuver = recognition.maneuver
+        confidence = recognition.confidence
+        if maneuver in (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT):
+            # the human's intent is to get round; the side is the layer's choice
+            confidence = recognition.belief[Maneuver.AVOID_LEFT] + recognition.belief[Maneuver.AVOID_RIGHT]
+        shown, confidence, path, stop = self._decide(t, pose, recognition, confidence)
+        if maneuver is Maneuver.APPROACH_OBSTACLE:
+            self._approaching = True
+        elif maneuver is not Maneuver.STOP:
+            self._approaching = False
+        confidence = self._hold_confidence(t, confidence)
+        self.decision = Decision(shown, confidence, path, self._level(confidence),
+                                 self._guard(Maneuver.APPROACH_OBSTACLE if self._approaching else shown),
+                                 self.problem, stop)
+        return self.decision
+
+    def _recognise(self, t: float, pose: np.ndarray):
+        """The recognizer's estimate, renewed every ``recognition_period`` from the front of
+        the footprint."""
         front = pose + np.array([self._front * math.cos(pose[2]), self._front * math.sin(pose[2]), 0.0])
         recognition = self._recognition
         if recognition is None or t - self._recognised_at >= self.config.recognition_period - 1e-9:
@@ -430,32 +450,25 @@ class DeliberativeLayer:
             self._recognition, self._recognised_at = recognition, t
             if recognition.maneuver is not before and before is not None:
                 self.maneuver_changes += 1
+        return recognition
+
+    def _decide(self, t: float, pose: np.ndarray, recognition, confidence: float):
+        """The maneuver shown, the confidence, the path and the stop: the detours (see the
+        module). The navigator decides otherwise (``navigation/navigator.py``)."""
         maneuver = recognition.maneuver
-        confidence = recognition.confidence
-        if maneuver in (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT):
-            # the human's intent is to get round; the side is the layer's choice
-            confidence = recognition.belief[Maneuver.AVOID_LEFT] + recognition.belief[Maneuver.AVOID_RIGHT]
         stop = None
         if self.active:
             features = recognition.features
             self._steer(t, pose, maneuver, confidence, features.doorway if features else None,
                         features.time_to_collision if features else math.inf)
             stop = self._come_in(t, pose)
-        if maneuver is Maneuver.APPROACH_OBSTACLE:
-            self._approaching = True
-        elif maneuver is not Maneuver.STOP:
-            self._approaching = False
         detour = self.detour
         if detour is None:
             shown, path = maneuver, self.approach or self.route
         else:
             path, confidence = detour.path, detour.confidence
             shown = detour.maneuver if maneuver is Maneuver.FREE_DRIVE else maneuver
-        confidence = self._hold_confidence(t, confidence)
-        self.decision = Decision(shown, confidence, path, self._level(confidence),
-                                 self._guard(Maneuver.APPROACH_OBSTACLE if self._approaching else shown),
-                                 self.problem, stop)
-        return self.decision
+        return shown, confidence, path, stop
 
     # --- the goal -----------------------------------------------------------------------
 

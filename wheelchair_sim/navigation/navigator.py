@@ -31,11 +31,10 @@ import math
 import numpy as np
 from scipy import ndimage
 
-from ..config import ConfigError
 from ..drive.profile import DriveProfile
 from ..plant.chair import DriveGeometry
 from ..plant.world import Doorway, World
-from .deliberative import DeliberativeConfig, DeliberativeLayer, Detour, Decision, Point
+from .deliberative import DeliberativeConfig, DeliberativeLayer, Detour, Point
 from .footprint import Footprint, clearance as footprint_gap
 from .hybrid_astar import HybridAStarPlanner
 from .intent import IntentEstimator, fixed_destinations, stick_path
@@ -116,26 +115,10 @@ class Navigator(DeliberativeLayer):
                     f"chair ({2 * needed:.2f} m): the goal is walled in")
         return None
 
-    def update(self, t: float, pose) -> Decision:
-        """The decision at time ``t`` (s) for the chair at ``pose`` ``[x, y, θ]`` (m, rad)."""
-        pose = np.asarray(pose, dtype=float)
-        if not np.all(np.isfinite(pose)) or pose.shape != (3,):
-            raise ConfigError(f"pose must be three finite numbers, got {pose!r}")
-        if not self._heard:
-            return self.decision
-        front = pose + np.array([self._front * math.cos(pose[2]), self._front * math.sin(pose[2]), 0.0])
-        recognition = self._recognition
-        if recognition is None or t - self._recognised_at >= self.config.recognition_period - 1e-9:
-            before = self.recognizer.current
-            recognition = self.recognizer.recognise(t, front, self._recognition_clearance)
-            self._recognition, self._recognised_at = recognition, t
-            if recognition.maneuver is not before and before is not None:
-                self.maneuver_changes += 1
+    def _decide(self, t: float, pose: np.ndarray, recognition, confidence: float):
+        """Authority, intent, the plan, the goal (see the module): the maneuver shown, the
+        confidence, the path and the stop."""
         maneuver = recognition.maneuver
-        confidence = recognition.confidence
-        if maneuver in (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT):
-            # the human's intent is to get round; the side is the layer's choice
-            confidence = recognition.belief[Maneuver.AVOID_LEFT] + recognition.belief[Maneuver.AVOID_RIGHT]
         stop = None
         if self.active:
             before, self._free = self._free, (free := self.human_path_free(pose))
@@ -144,28 +127,16 @@ class Navigator(DeliberativeLayer):
                 self._intended_at = t
             self._steer(t, pose, maneuver, free)
             stop = self._come_in(t, pose)
-        if maneuver is Maneuver.APPROACH_OBSTACLE:
-            self._approaching = True
-        elif maneuver is not Maneuver.STOP:
-            self._approaching = False
         detour = self.detour
         if detour is not None:
-            path, confidence, shown = detour.path, detour.confidence, detour.maneuver
-        else:
-            path = self.approach or self.route
-            if self.active and self.no_way is not None:
-                shown, confidence = Maneuver.STOP, 1.0  # no way to any plausible destination
-            elif maneuver is Maneuver.APPROACH_OBSTACLE:
-                shown = maneuver
-            else:
-                shown = Maneuver.FREE_DRIVE if maneuver is not None else None
-                if self.active:
-                    confidence = self.intent.intent.confidence
-        confidence = self._hold_confidence(t, confidence)
-        self.decision = Decision(shown, confidence, path, self._level(confidence),
-                                 self._guard(Maneuver.APPROACH_OBSTACLE if self._approaching else shown),
-                                 self.problem, stop)
-        return self.decision
+            return detour.maneuver, detour.confidence, detour.path, stop
+        path = self.approach or self.route
+        if self.active and self.no_way is not None:
+            return Maneuver.STOP, 1.0, path, stop  # no way to any plausible destination
+        if maneuver is Maneuver.APPROACH_OBSTACLE:
+            return maneuver, confidence, path, stop
+        shown = Maneuver.FREE_DRIVE if maneuver is not None else None
+        return shown, (self.intent.intent.confidence if self.active else confidence), path, stop
 
     def _steer(self, t: float, pose: np.ndarray, maneuver: Maneuver | None, free: bool) -> None:
         """Keep, end, drop or (re)lay the plan to the intended destination.
