@@ -1,0 +1,89 @@
+"""The navigator (``deliberative.navigator: true``): through a 0.85 m doorway at the shipped
+defaults where the detour layer stops short, no swing for a human who turns into a hallway's
+wall, and bad goals and starts said in one line with NO_PATH or a plan refused, never a crash."""
+import math
+
+import numpy as np
+import pytest
+
+from wheelchair_sim.navigation.deliberative import DeliberativeConfig
+from wheelchair_sim.navigation.intent import Intent
+from wheelchair_sim.navigation.navigator import Navigator
+from wheelchair_sim.plant.chair import ChairSpec, DriveGeometry
+from wheelchair_sim.plant.world import World
+from wheelchair_sim.resources import config_path
+from wheelchair_sim.runtime.lockstep import run_scenario
+from wheelchair_sim.runtime.metrics import measure
+from wheelchair_sim.runtime.scenario import load_scenario
+
+NAVIGATOR = ("navigation.deliberative.navigator=true",)
+CHAIR = DriveGeometry.of(ChairSpec())
+
+
+def acceptance(name: str, settings=()):
+    return measure(run_scenario(load_scenario(config_path(f"acceptance/{name}.yaml"), settings)))
+
+
+def wall(name, a, b):
+    return {"type": "wall", "name": name, "start": a, "end": b, "thickness": 0.1, "height": 1.0}
+
+
+def test_a_0_85_m_doorway_on_the_line_is_passed_where_the_detour_layer_stops_short():
+    navigator = acceptance("doorway_085", NAVIGATOR)
+    assert navigator.contact.collisions == 0 and navigator.goal.time_to_goal_s is not None
+    assert navigator.judgement.passed, [r.text for r in navigator.judgement.failed()]
+    detour_layer = acceptance("doorway_085")
+    assert detour_layer.contact.collisions == 0 and detour_layer.goal.time_to_goal_s is None
+
+
+def test_a_human_turning_into_the_hallway_wall_neither_touches_it_nor_swings():
+    report = acceptance("hostile_turn_into_wall", NAVIGATOR)
+    assert report.contact.collisions == 0 and report.contact.min_clearance_m > 0.1
+    assert report.heading_swings <= 2
+    detour_layer = acceptance("hostile_turn_into_wall")
+    assert detour_layer.contact.collisions == 0 and detour_layer.heading_swings > 2
+
+
+def layer(obstacles, goal):
+    world = World.model_validate({"obstacles": obstacles})
+    return Navigator(world, CHAIR, DeliberativeConfig(navigator=True), goal=goal)
+
+
+ROOM = [wall("south", [-2, -3], [8, -3]), wall("north", [-2, 3], [8, 3]),
+        wall("west", [-2, -3], [-2, 3]), wall("east", [8, -3], [8, 3])]
+
+
+@pytest.mark.parametrize("case, obstacles, goal, says", [
+    ("inside", ROOM + [{"type": "box", "name": "crate", "x": 5, "y": 0, "size": [1, 1, 1]}], (5.0, 0.0),
+     "inside an obstacle"),
+    ("walled in", ROOM + [wall("pen_w", [4, -1], [4, 1]), wall("pen_e", [6, -1], [6, 1]),
+                          wall("pen_s", [4, -1], [6, -1]), wall("pen_n", [4, 1], [6, 1])], (5.0, 0.0),
+     "walled in"),
+    ("too tight", ROOM + [wall("left", [4, 0.3], [6, 0.3]), wall("right", [4, -0.3], [6, -0.3])], (5.0, 0.0),
+     "cannot stand there"),
+])
+def test_a_goal_no_way_reaches_is_said_in_one_line(case, obstacles, goal, says):
+    dl = layer(obstacles, goal)
+    problem = dl.check_goal((0.0, 0.0, 0.0))
+    assert problem is not None and says in problem and "\n" not in problem
+
+
+def test_a_start_inside_an_obstacle_is_said():
+    dl = layer(ROOM + [{"type": "box", "name": "crate", "x": 0.3, "y": 0, "size": [0.6, 0.6, 1]}], (6.0, 0.0))
+    assert "inside an obstacle" in dl.check_start((0.0, 0.0, 0.0))
+
+
+def test_a_destination_only_reachable_backwards_is_refused_not_driven():
+    # a dead-end 1.0 m corridor the chair faces into; the goal behind it, out in the room
+    dead_end = [wall("left", [0, 0.5], [4, 0.5]), wall("right", [0, -0.5], [4, -0.5]), wall("end", [4, -0.5], [4, 0.5])]
+    dl = layer(ROOM + dead_end, (-1.2, 0.0))
+    pose = np.array([2.0, 0.0, 0.0])
+    goal = next(d for d in dl.intent.fixed if d.kind == "goal")
+    way, failures = dl.wayfinder.lay(pose, Intent(goal, 1.0, ((goal, 1.0),)))
+    assert way is None and failures and ("backwards" in failures[0] or "no path" in failures[0].lower())
+
+
+def test_bad_input_to_the_planner_is_an_outcome_not_an_exception():
+    dl = layer(ROOM, (6.0, 0.0))
+    plan = dl.planner.plan(np.array([math.nan, 0.0, 0.0]), np.array([6.0, 0.0]))
+    assert not plan.found and plan.message
