@@ -1,6 +1,7 @@
-# A hallway 1.4 m wide (walls at y = ±0.75) with a crate against the right-hand wall on the
-# human's line, 7 m on: 0.6 m of the width is left beside it for a chair 0.65 m wide and its
-# margins. The deliberative layer squeezes past on the left (AVOID_LEFT) with a smaller margin
+# A hallway 1.4 m wide between the walls' faces (wall lines at y = ±0.75, 0.1 m thick) with a
+# 0.4 m crate against the right-hand wall on the human's line, 7 m on: 1.0 m of the width is
+# left beside it for a chair 0.65 m wide and its margins (configs/acceptance/corridor_crate_095
+# leaves 0.95 m). The deliberative layer squeezes past on the left (AVOID_LEFT) with a smaller margin
 # (0.1 m) on a finer map (2.5 cm, 7 discs); the detour is laid at 5.7 s and carries the chair
 # past at 0.8 m/s, though the recognizer reports STOP from 6.7 to 11.3 s (the narrow gap
 # beside the crate looks blocked to it). Measured: no contact, clearance 0.16 m, the goal
