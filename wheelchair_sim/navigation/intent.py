@@ -23,9 +23,9 @@ stretches: a corridor's continuation, each branch of a junction, a door, a gap: 
 stretch's roomiest cell); and the **human's own line** ``line_length`` m ahead, when the
 stick's path is free that far: it wastes nothing by construction, so it is charged
 ``line_waste`` per metre, and wins only where no other destination explains the stick. The
-prior weighs a destination by its kind (``priors``: the scenario's goal four times an
-opening's double). A chair that stands, or a stick at rest, gives no evidence. The estimate's most probable
-destination and its probability are the intent and the confidence that the deliberative
+prior weighs a destination by its kind (``priors``: the scenario's goal forty times an opening,
+which is only a way the map shows, not a place anyone named). A chair that stands, or a stick
+at rest, gives no evidence. The estimate's most probable destination and its probability are the intent and the confidence that the deliberative
 layer hands on (``docs/navigator.md``).
 """
 from __future__ import annotations
@@ -73,7 +73,7 @@ class IntentConfig(StrictConfig):
     line_waste: pydantic.confloat(ge=0.0, le=1.0) = pydantic.Field(
         0.15, description="m of waste per m charged to the human's own line")
     priors: dict[str, pydantic.PositiveFloat] = pydantic.Field(
-        {"goal": 4.0, "route": 4.0, "dock": 1.0, "doorway": 1.0, "opening": 0.5, "line": 1.0},
+        {"goal": 4.0, "route": 4.0, "dock": 1.0, "doorway": 1.0, "opening": 0.1, "line": 1.0},
         description="prior weight of a destination by its kind: what the scenario names weighs "
                     "most, an opening the map merely shows least")
     door_beyond: pydantic.PositiveFloat = pydantic.Field(
