@@ -103,7 +103,6 @@ import pydantic
 from scipy import ndimage
 
 from ..config import ConfigError, StrictConfig
-from ..drive.profile import DriveProfile
 from ..plant.chair import DriveGeometry
 from ..plant.world import Obstacle, World
 from .occupancy import DEFAULT_RESOLUTION, OccupancyGrid, inflation_for, obstacle_bounds
@@ -284,8 +283,7 @@ class DeliberativeLayer:
 
     def __init__(self, world: World | None, chair: DriveGeometry, settings: DeliberativeConfig,
                  level: float | None = None, route: WaypointPath | None = None,
-                 goal: Point | None = None, active: bool = True,
-                 profile: DriveProfile | None = None) -> None:
+                 goal: Point | None = None, active: bool = True) -> None:
         self.config = c = settings
         self.chair, self.route, self.goal, self.level, self.active = chair, route, goal, level, active
         self.inflation = inflation_for(chair, c.margin, c.discs)

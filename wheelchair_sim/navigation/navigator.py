@@ -58,7 +58,7 @@ class Navigator(DeliberativeLayer):
         self._free = False  # the human's own path was free at the last update
         self._path_gap = math.inf  # m: the least footprint gap along it then
         self._intended_at = -math.inf  # when the intent was last updated (s)
-        super().__init__(world, chair, settings, level, route, goal, active, profile)
+        super().__init__(world, chair, settings, level, route, goal, active)
         self.planner = HybridAStarPlanner(self.grid, self.footprint, c.planner, profile or DriveProfile())
         route_end = tuple(route.path.waypoints[-1]) if route is not None else None
         self.intent = IntentEstimator(self.grid, chair, c.intent,
@@ -76,17 +76,9 @@ class Navigator(DeliberativeLayer):
             f"overlaps one by {-gap:.2f} m)")
         return self.problem
 
-    def check_goal(self, pose) -> str | None:
-        """Whether a way leads from ``pose`` to the goal (at the first pose): the goal is on
-        free ground and in the same connected stretch of it as the chair (the intent's coarse
-        free space, eight neighbours; ``scipy.ndimage.label``, one pass, where a plan over the
-        whole way costs a hundred times more). The planner says what a plan can do."""
-        self._goal_problem = None
-        if self.goal is not None:
-            self._goal_problem = self._reachable(np.asarray(pose, dtype=float)[:2], np.asarray(self.goal, dtype=float))
-        return self.problem
-
     def _reachable(self, start: np.ndarray, goal: np.ndarray) -> str | None:
+        """The detour layer's goal check on the intent's coarse free space (the ground the
+        chair's width passes), not on the disc-inflated grid."""
         where = f"goal ({goal[0]:.2f}, {goal[1]:.2f})"
         grid, space = self.grid, self.intent.space
         if not grid.contains(*goal):

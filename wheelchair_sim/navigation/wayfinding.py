@@ -5,8 +5,11 @@ Given the intent (:mod:`~wheelchair_sim.navigation.intent`: the candidate destin
 their beliefs), the most probable destination that a plan reaches is planned for with the
 footprint-aware Hybrid A* (:mod:`~wheelchair_sim.navigation.hybrid_astar`); failing that the
 next, up to ``tries``. The plan's first forward stretch becomes the way-points of the DL's own
-B-spline (:func:`~wheelchair_sim.navigation.hybrid_astar.forward_waypoints`, the spline checked
-with the footprint); a destination whose plan starts backwards is reported, not driven (the
+B-spline (:meth:`Wayfinder._spline`: pruned by line of sight, evenly spaced, the spline checked
+with the footprint; the planner's own
+:func:`~wheelchair_sim.navigation.hybrid_astar.forward_waypoints` gives fewer way-points, which
+the quintic spline overshoots between on open floor, but finds a spline in some tight places
+where this does not: ``docs/navigator.md``); a destination whose plan starts backwards is reported, not driven (the
 human backs out: the sequencer tracks forward paths). Its **maneuver**: APPROACH_OBSTACLE to a
 dock, PASS_DOOR through a marked doorway, else AVOID_LEFT or AVOID_RIGHT by the side on which
 it leaves the human's straight line, FREE_DRIVE where it keeps to it. Its **confidence**: the

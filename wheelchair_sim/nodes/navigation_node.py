@@ -274,10 +274,11 @@ class NavigationNode(Node):
         self._sequencers: dict[float, Sequencer] = {}  # by R_a level
         self.path = WaypointPath(c.waypoints) if c.waypoints else None
         try:
-            layer = Navigator if c.deliberative.navigator else DeliberativeLayer
-            self.deliberative = layer(
-                context.world, context.chair, c.deliberative, level=c.fixed_level, route=self.path,
-                goal=c.destination, active=c.r_a_level < MODE_LEVELS[Mode.MANUAL], profile=c.profile)
+            layer = dict(world=context.world, chair=context.chair, settings=c.deliberative,
+                         level=c.fixed_level, route=self.path, goal=c.destination,
+                         active=c.r_a_level < MODE_LEVELS[Mode.MANUAL])
+            self.deliberative = (Navigator(**layer, profile=c.profile) if c.deliberative.navigator
+                                 else DeliberativeLayer(**layer))
         except ConfigError as error:  # a goal off any map the layer can build
             raise ConfigError(f"{self.name}: {error}") from None
         self.guard_cuts = 0  # sequencer plans the guard cut short
