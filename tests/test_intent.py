@@ -119,3 +119,11 @@ def test_fixed_destinations_are_the_goal_the_docks_and_both_sides_of_each_doorwa
     assert {d.position for d in destinations[2:]} == {(7.5, 0.0), (4.5, 0.0)}
     route = fixed_destinations(None, (5.0, 5.0), ())
     assert route == (Destination("route", "route's end", (5.0, 5.0)),)
+
+
+def test_a_prior_for_a_kind_of_destination_that_does_not_exist_is_refused_by_name():
+    with pytest.raises(ValueError, match="unknown destination kind.*goall"):
+        IntentConfig(priors={"goall": 2.0})
+    with pytest.raises(ValueError):
+        IntentConfig(priors={"goal": -1.0})
+    assert IntentConfig(priors={"goal": 2.0}).priors == {"goal": 2.0}

@@ -45,6 +45,9 @@ from .occupancy import OccupancyGrid
 from .recognition import ctrv_path
 
 
+KINDS = ("goal", "route", "dock", "doorway", "opening", "line")  # the kinds of destination
+
+
 class IntentConfig(StrictConfig):
     """The intent estimator's settings (lengths in m, times in s)."""
 
@@ -76,6 +79,14 @@ class IntentConfig(StrictConfig):
         {"goal": 4.0, "route": 4.0, "dock": 1.0, "doorway": 1.0, "opening": 0.1, "line": 1.0},
         description="prior weight of a destination by its kind: what the scenario names weighs "
                     "most, an opening the map merely shows least")
+    @pydantic.field_validator("priors")
+    @classmethod
+    def _known_kinds(cls, priors: dict[str, float]) -> dict[str, float]:
+        unknown = sorted(set(priors) - set(KINDS))
+        if unknown:
+            raise ValueError(f"unknown destination kind(s) {', '.join(unknown)}; known: {', '.join(KINDS)}")
+        return priors
+
     door_beyond: pydantic.PositiveFloat = pydantic.Field(
         1.5, description="m beyond a marked doorway where its destination lies")
 
