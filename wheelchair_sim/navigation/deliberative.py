@@ -114,7 +114,7 @@ from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_p
 from .wayfinding import WayfindingConfig
 from .sequencer import ConfidenceCurve
 from .tracks import MoverTracker, MovingDisc, TrackerConfig
-from .waypoints import WaypointPath
+from .waypoints import SpotTurn, WaypointPath
 
 Point = tuple[float, float]
 _DETOURS = (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT, Maneuver.PASS_DOOR)
@@ -510,6 +510,8 @@ class DeliberativeLayer:
     def _passes(self, path: WaypointPath, pose: np.ndarray, goal: np.ndarray) -> bool:
         """Whether the rest of ``path`` (from the chair at ``pose``) passes within
         ``goal_radius`` of ``goal``."""
+        if isinstance(path, SpotTurn):
+            return False  # turning on the spot: the way in, if any, is the path after it
         here = path.locate(pose[0], pose[1])
         s = np.arange(here, path.path.length + 1e-9, self.config.recognition.path_step)
         if s.size == 0:
@@ -798,9 +800,23 @@ class DeliberativeLayer:
             return X, None
         self.yields += yielding
         k = int(np.flatnonzero(failing)[0]) + 1
+        turning = X.copy()
+        turning[k:, :2] = X[k - 1, :2]
+        if not yielding and self._turn_clear(turning, k, margin):
+            # the way on closes in, the turn it makes does not: the chair stands and turns
+            # (into a junction's branch, a door's way through), as a human would
+            return turning, (float(X[k - 1, 0]), float(X[k - 1, 1]))
         X = X.copy()
         X[k:] = X[k - 1]
         return X, (float(X[k - 1, 0]), float(X[k - 1, 1]))
+
+    def _turn_clear(self, X: np.ndarray, k: int, margin: float) -> bool:
+        """Whether the stages ``k`` on of ``X`` (which only turn there) keep the outline
+        ``margin`` m from the grid's obstacles, or come no closer."""
+        if abs(float(X[-1, 2] - X[k - 1, 2])) < 1e-3:
+            return False  # no turn to keep
+        gaps = np.minimum(outline_clearance(self.grid, self.chair, X[k - 1:], _OUTLINE_SPACING, outside=math.inf), 1e9)
+        return bool(np.all((gaps[1:] >= margin) | (np.diff(gaps) >= 0)))
 
     def _mover_gaps(self, X: np.ndarray, disc: MovingDisc, period: float,
                     reach: float) -> tuple[np.ndarray | None, np.ndarray | None]:

@@ -39,7 +39,7 @@ from .footprint import Footprint, clearance as footprint_gap
 from .hybrid_astar import HybridAStarPlanner
 from .intent import IntentEstimator, fixed_destinations, stick_path
 from .recognition import Maneuver
-from .waypoints import WaypointPath
+from .waypoints import SpotTurn, WaypointPath
 from .wayfinding import Wayfinder
 
 
@@ -143,6 +143,9 @@ class Navigator(DeliberativeLayer):
         most once per ``replan_period`` s."""
         c = self.config
         detour = self.detour
+        if detour is not None and isinstance(detour.path, SpotTurn):
+            self._turn(t, pose, detour, free)
+            return
         if detour is not None:
             progress = detour.path.locate(pose[0], pose[1])
             steering = self._steering_since is not None and t - self._steering_since >= c.override_time
@@ -179,6 +182,42 @@ class Navigator(DeliberativeLayer):
         if t - self._last_plan >= c.replan_period and not self._same_as_failed(pose):
             self._last_plan = t
             self._lay(t, pose)
+
+    def _turn(self, t: float, pose: np.ndarray, detour: Detour, free: bool) -> None:
+        """The turn on the spot before a way's path: done, the path leads; the human steering
+        along a free path drops it, as a path; the chair pushed off its centre lays afresh."""
+        c, turn = self.config, detour.path
+        if turn.deviation(pose[0], pose[1]) > 0.01 and self._spot_clear(pose, turn):
+            # the chair stands off the turn's centre (it rolled on, or was held short): where it
+            # is does as well, the turn from there keeping the planner's margin
+            turn = detour.path = SpotTurn(pose[:2], turn.heading, turn.rate, turn.full_pace, turn.tolerance)
+        if turn.done(pose[2]):
+            start = detour.way.path.path.configurations(np.array([0.0]))[0]
+            if (math.dist(start[:2], pose[:2]) <= 0.03
+                    and abs(math.remainder(start[2] - pose[2], 2 * math.pi)) <= turn.tolerance):
+                self.detour = Detour(detour.maneuver, detour.way.path, None, detour.version,
+                                     detour.confidence, detour.rejoin_progress, None, detour.way)
+            else:
+                self._last_plan = t
+                self._lay(t, pose)  # turned elsewhere than planned: the way on from here
+            return
+        if free and self._steering_since is not None and t - self._steering_since >= c.override_time:
+            self.detour = None
+            self.overrides += 1
+            self._last_plan = t
+            return
+        if turn.deviation(pose[0], pose[1]) > c.stray_distance and t - self._last_plan >= c.replan_period:
+            self._last_plan = t
+            self._lay(t, pose)
+
+    def _spot_clear(self, pose: np.ndarray, turn: SpotTurn) -> bool:
+        """Whether turning on the spot at ``pose`` to ``turn``'s heading keeps the footprint
+        the planner's margin from the grid's obstacles."""
+        left = turn.remaining(pose[2])
+        headings = pose[2] + np.linspace(0.0, left, max(2, int(math.ceil(abs(left) / 0.05)) + 1))
+        poses = np.column_stack([np.full_like(headings, pose[0]), np.full_like(headings, pose[1]), headings])
+        margin = self.planner.config.margin
+        return bool(np.min(footprint_gap(self.grid, poses, math.inf, self.footprint, needed=margin)) >= margin)
 
     def human_path_free(self, pose: np.ndarray) -> bool:
         """Whether the path the stick alone drives from ``pose`` (the mean demand over
@@ -221,8 +260,9 @@ class Navigator(DeliberativeLayer):
             return
         self.no_way, self._failed_for = None, None
         path = way.path
-        self.detour = Detour(way.maneuver, path, None, self.grid.version, way.confidence,
-                             path.path.length - (0.1 if way.complete else 0.5), None, way)
+        self.detour = Detour(way.maneuver, way.turn if way.turn is not None else path, None,
+                             self.grid.version, way.confidence,
+                             path.path.length - (0.1 if way.complete or way.turns_after else 0.5), None, way)
         self.detours.append((round(t, 3), way.maneuver, path))
 
     def _intended(self):
@@ -256,6 +296,9 @@ class Navigator(DeliberativeLayer):
         if maneuver is Maneuver.PASS_DOOR:
             return self.config.door_margin
         way = self.detour.way if self.detour is not None else None
+        if way is not None and isinstance(self.detour.path, SpotTurn):
+            # turning on the spot where the turn keeps the planner's margin (it was checked)
+            return max(self.config.door_margin, self.planner.config.margin)
         if way is not None:
             return min(self.config.guard_margin, max(self.config.door_margin, 0.8 * way.clearance))
         if self._free and self.no_way is None:

@@ -32,7 +32,7 @@ from .footprint import Footprint, clearance as footprint_gap
 from .hybrid_astar import HybridAStarPlanner
 from .intent import Destination, Intent, IntentEstimator
 from .recognition import Maneuver
-from .waypoints import WaypointPath
+from .waypoints import SpotTurn, WaypointPath
 
 
 class WayfindingConfig(StrictConfig):
@@ -50,18 +50,36 @@ class WayfindingConfig(StrictConfig):
         0.7, description="m: a shortcut keeps the plan's own gap to obstacles, up to this")
     prune_give: pydantic.confloat(ge=0.0) = pydantic.Field(
         0.05, description="m a shortcut may come closer than the plan did")
+    straighten: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.04, description="m: where the plan drives straight, way-points that stray no more than "
+                          "this from the line between their neighbours are dropped (the search's "
+                          "wiggles), where the spline still keeps the margin")
     waypoint_spacing: pydantic.PositiveFloat = pydantic.Field(
         0.5, description="m between the way-points along the pruned plan's straight pieces")
+    slow_radius: pydantic.PositiveFloat = pydantic.Field(
+        0.9, description="m: where the way bends tighter near obstacles, the team slows in "
+                         "proportion, to a quarter of the human's pace at the least (Nav2's "
+                         "regulated pure pursuit, its default radius)")
+    slow_near: pydantic.PositiveFloat = pydantic.Field(
+        1.0, description="m: a bend is slowed for only where the footprint passes this close to "
+                         "an obstacle (on an open floor the human's pace stands)")
+    spot_turn: pydantic.PositiveFloat = pydantic.Field(
+        0.15, description="rad: a plan that starts by turning on the spot this much or more "
+                          "turns so first (less: its forward path starts along the turned heading)")
+    spot_turn_rate: pydantic.PositiveFloat = pydantic.Field(
+        0.8, description="rad/s of a turn on the spot at a full push (in proportion below)")
     straight_tolerance: pydantic.PositiveFloat = pydantic.Field(
         0.15, description="m off the human's straight line a plan may stray and still keep to it")
 
 
 @dataclass(frozen=True)
 class Way:
-    """A plan laid: the ``destination``, the sequencer's ``path`` (its first forward stretch),
-    the full SE(2) ``poses`` (K, 3), its ``maneuver`` and ``confidence``, its least footprint
-    ``clearance`` (m), and whether it ends at the destination (else a reverse stretch or a
-    turn follows, to be planned for when the chair gets there)."""
+    """A plan laid: the ``destination``, the sequencer's ``path`` (its first forward stretch)
+    and the ``turn`` on the spot before it (None: none), the full SE(2) ``poses`` (K, 3), its
+    ``maneuver`` and ``confidence``, its least footprint ``clearance`` (m), whether it ends at
+    the destination (else a reverse stretch or a turn follows, to be planned for when the
+    chair gets there) and whether what follows is a turn on the spot (``turns_after``: the
+    path is then driven to its end, where the turn must start)."""
 
     destination: Destination
     path: WaypointPath
@@ -70,6 +88,8 @@ class Way:
     confidence: float
     clearance: float
     complete: bool
+    turn: SpotTurn | None = None
+    turns_after: bool = False
 
 
 class Wayfinder:
@@ -114,7 +134,15 @@ class Wayfinder:
         plan = self.planner.plan(pose, destination.position, destination.heading)
         if not plan.found:
             return None, plan.message
-        stretches = [(direction, poses) for direction, poses in plan.stretches() if direction != 0]
+        runs = plan.stretches()
+        turn = None
+        if runs and runs[0][0] == 0:
+            turned = float(np.sum(np.remainder(np.diff(runs[0][1][:, 2]) + math.pi, 2 * math.pi) - math.pi))
+            if abs(turned) >= self.config.spot_turn:
+                end = runs[0][1][-1]
+                turn = SpotTurn(end[:2], float(end[2]), self.config.spot_turn_rate,
+                                self.planner.config.nominal_pace)
+        stretches = [(direction, poses) for direction, poses in runs if direction != 0]
         if not stretches:
             return None, "already there"
         direction, poses = stretches[0]
@@ -124,10 +152,12 @@ class Wayfinder:
         path = self._spline(poses)
         if path is None:
             return None, "no smooth path along the plan keeps the margin"
-        waypoints = path.path.waypoints
+        index = next(k for k, run in enumerate(runs) if run[1] is poses)
+        turns_after = index + 1 < len(runs) and runs[index + 1][0] == 0
         complete = len(stretches) == 1
         return Way(destination, path, plan.poses, self._maneuver(pose, destination, path),
-                   self._confidence(destination, plan.poses, intent), float(plan.clearance), complete), ""
+                   self._confidence(destination, plan.poses, intent), float(plan.clearance), complete,
+                   turn, turns_after), ""
 
     def _spline(self, poses: np.ndarray) -> WaypointPath | None:
         """The DL's B-spline along a forward stretch of the plan: its poses pruned by line of
@@ -147,24 +177,55 @@ class Wayfinder:
         plan_gaps = np.minimum(footprint_gap(grid, poses, 0.0, self.footprint, needed=c.prune_clearance),
                                c.prune_clearance)
         kept = self._prune(poses, plan_gaps)
-        for _ in range(30):
-            path = WaypointPath(self._densify(poses[kept, :2]), start_heading=float(poses[0, 2]))
-            along = np.arange(0.0, path.path.length, grid.resolution)
-            samples = path.path.configurations(along)
-            # as clear as the plan is nearby (less the give), and never less than the margin
+
+        def checked(vertices):
+            """The spline through ``vertices`` (densified), and the plan's poses it comes too
+            close to: as clear as the plan is nearby (less the give), never less than the margin."""
+            path = WaypointPath(self._densify(vertices), start_heading=float(poses[0, 2]))
+            samples = path.path.configurations(np.arange(0.0, path.path.length, grid.resolution))
             nearest = np.argmin(np.hypot(samples[:, None, 0] - poses[None, :, 0],
                                          samples[:, None, 1] - poses[None, :, 1]), axis=1)
             needed = np.maximum(plan_gaps[nearest] - c.prune_give, margin)
             gaps = footprint_gap(grid, samples, 0.0, self.footprint, needed=float(np.max(needed)))
-            failing = gaps < needed
-            if not failing.any():
+            return path, nearest[gaps < needed]
+
+        for _ in range(30):
+            path, failing = checked(poses[kept, :2])
+            if not failing.size:
+                # the way-points the check put in carry the search's centimetre wiggles, which
+                # the spline turns into heading swings: straightened where it still passes
+                straight = self._straightened(poses, kept)
+                if len(straight) < len(kept):
+                    candidate, failing = checked(poses[straight, :2])
+                    if not failing.size:
+                        path = candidate
+                near = footprint_gap(grid, path.samples, 0.0, self.footprint, needed=c.slow_near) < c.slow_near
+                path.regulate(c.slow_radius, where=near)
                 return path
             # the plan's own poses where the spline strays too close become way-points
-            fresh = sorted(set(nearest[failing].tolist()) - set(kept))
+            fresh = sorted(set(failing.tolist()) - set(kept))
             if not fresh:
                 return None
             kept = sorted(set(kept) | set(fresh[::max(1, len(fresh) // 8)]))
         return None
+
+    def _straightened(self, poses: np.ndarray, kept: list[int]) -> list[int]:
+        """``kept`` without the way-points where the plan drives straight (its heading between
+        the neighbours' poses changes by less than 0.1 rad) and which lie within ``straighten``
+        m of the chord between the neighbours: the search's wiggles, not a bend."""
+        c = self.config
+        out = [kept[0]]
+        for j in range(1, len(kept) - 1):
+            a, k, b = out[-1], kept[j], kept[j + 1]
+            turned = abs(float(np.sum(np.remainder(np.diff(poses[a:b + 1, 2]) + math.pi, 2 * math.pi) - math.pi)))
+            chord = poses[b, :2] - poses[a, :2]
+            length = float(np.hypot(*chord))
+            off = (abs(chord[0] * (poses[k, 1] - poses[a, 1]) - chord[1] * (poses[k, 0] - poses[a, 0])) / length
+                   if length > 1e-9 else math.inf)
+            if not (turned < 0.1 and off <= c.straighten):
+                out.append(k)
+        out.append(kept[-1])
+        return out
 
     def _densify(self, vertices: np.ndarray) -> np.ndarray:
         """The polyline through ``vertices`` with points every ``waypoint_spacing`` m at the

@@ -530,7 +530,7 @@ class NavigationNode(Node):
             pace = v_h
             if c.reference_speed is not None:
                 pace, _ = self._pace.step(c.reference_speed, 0.0, c.sequencer_period)
-            reference = decision.path.window(x0[0], x0[1], pace, c.sequencer_period, c.horizon)
+            reference = decision.path.window(x0[0], x0[1], pace, c.sequencer_period, c.horizon, heading=x0[2])
         else:
             reference = human_only_window(x0, u_h, c.sequencer_period, c.horizon)
         x0 = on_branch(x0, reference)
@@ -576,8 +576,11 @@ class NavigationNode(Node):
             self._reported_maneuver = decision.maneuver
             self.note(f"maneuver {decision.maneuver.name} (confidence {decision.confidence:.2f})")
         if dl.plans > plans and dl.detour is not None:
-            waypoints = dl.detour.path.path.waypoints
-            self.note(f"detour for {dl.detour.maneuver.name}: {len(waypoints)} way-points to "
+            way = dl.detour.way
+            waypoints = (way.path if way is not None else dl.detour.path).path.waypoints
+            turn = (f"a turn on the spot to {math.degrees(way.turn.heading):.0f}°, then "
+                    if way is not None and way.turn is not None else "")
+            self.note(f"detour for {dl.detour.maneuver.name}: {turn}{len(waypoints)} way-points to "
                       f"({waypoints[-2][0]:.2f}, {waypoints[-2][1]:.2f})")
         if dl.overrides > overrides:
             self.note("the human steers: the detour is dropped")
