@@ -127,3 +127,17 @@ def test_a_prior_for_a_kind_of_destination_that_does_not_exist_is_refused_by_nam
     with pytest.raises(ValueError):
         IntentConfig(priors={"goal": -1.0})
     assert IntentConfig(priors={"goal": 2.0}).priors == {"goal": 2.0}
+
+
+def test_the_end_of_a_corridor_walled_across_is_no_opening():
+    def corridor(end):
+        obstacles = [wall("left", [-1, HALF], [12, HALF]), wall("right", [-1, -HALF], [12, -HALF]),
+                     wall("back", [-1, -HALF], [-1, HALF])]
+        if end is not None:
+            obstacles.append(wall("across", [end, -HALF], [end, HALF]))
+        world = World.model_validate({"obstacles": obstacles})
+        return IntentEstimator(OccupancyGrid.from_world(world, 0.05, padding=1.0), CHAIR, IntentConfig(), ())
+
+    pose = np.array([0.0, 0.0, 0.0])
+    assert [d.position[0] > 3.5 for d in corridor(None).openings(pose)] == [True]  # the way on
+    assert corridor(4.6).openings(pose) == []  # a pocket 0.3 m past the ring: no way on

@@ -87,3 +87,17 @@ def test_bad_input_to_the_planner_is_an_outcome_not_an_exception():
     dl = layer(ROOM, (6.0, 0.0))
     plan = dl.planner.plan(np.array([math.nan, 0.0, 0.0]), np.array([6.0, 0.0]))
     assert not plan.found and plan.message
+
+
+@pytest.mark.parametrize("branch", ["corridor_t_left", "corridor_t_right"])
+def test_at_a_t_junction_the_chair_turns_on_the_spot_into_the_branch_the_human_steers_to(branch):
+    report = acceptance(branch, NAVIGATOR)
+    assert report.contact.collisions == 0 and report.contact.min_clearance_m >= 0.05
+    assert report.judgement.passed, [r.text for r in report.judgement.failed()]  # there, no swing
+
+
+def test_a_human_docking_at_the_table_is_left_to_dock_with_no_way_forced_on_him():
+    result = run_scenario(load_scenario(config_path("scenarios/docking_shared.yaml"), NAVIGATOR))
+    report = measure(result)
+    assert report.judgement.passed, [r.text for r in report.judgement.failed()]
+    assert result.node("navigation").deliberative.plans == 0

@@ -173,8 +173,9 @@ class IntentEstimator:
     def openings(self, pose: np.ndarray) -> list[Destination]:
         """Where the free ground ``opening_radius`` m of way from the chair splits into ways
         apart: the stretches of the annulus from there to ``opening_depth`` m farther that do
-        not join (ways round a post join behind it, a junction's branches do not), each
-        represented by its roomiest cell ``opening_radius`` m away; nearest the chair first."""
+        not join (ways round a post join behind it, a junction's branches do not) and lead on
+        half that depth at least (a pocket is no way on), each represented by its roomiest
+        cell ``opening_radius`` m away; nearest the chair first."""
         c = self.config
         space = self.space
         if self._openings_at is not None and math.dist(self._openings_at, pose[:2]) < c.opening_every:
@@ -194,6 +195,8 @@ class IntentEstimator:
             cells = np.argwhere((labels == label) & ring)
             if not len(cells):
                 continue
+            if float(np.max(distance[labels == label])) < c.opening_radius + c.opening_depth / 2:
+                continue  # a pocket (the end of a corridor walled across): no way on
             # the roomiest cell, the nearest ahead of two about as roomy (open floor: ahead)
             score = space.clearance[cells[:, 0], cells[:, 1]] - 0.5 * off[cells[:, 0], cells[:, 1]]
             best = cells[int(np.argmax(score))]

@@ -234,7 +234,7 @@ class Navigator(DeliberativeLayer):
         if abs(omega) < c.straight_turn:
             omega = 0.0
         path = stick_path(pose, v, omega, c.intent.line_length, self.grid.resolution * 2)
-        if self._docking(path):
+        if self._docking(path) or self._docking_intended(pose):
             return True  # at a marked dock: the human docks, the guard keeps dock_margin
         gaps = footprint_gap(self.grid, path, math.inf, self.footprint, needed=c.guard_margin)
         self._path_gap = float(np.min(gaps))
@@ -246,6 +246,18 @@ class Navigator(DeliberativeLayer):
         radius = self.config.recognition.dock_radius
         return any(float(np.min(np.hypot(path[:, 0] - d.x, path[:, 1] - d.y))) <= radius
                    for d in self.recognizer.docks)
+
+    def _docking_intended(self, pose: np.ndarray) -> bool:
+        """Whether the human is most probably going to a marked dock that lies ahead within
+        the human's line (``intent.line_length``, ±60° of the heading): docking is his to
+        drive (no way is forced on him), however his stick curves in to it."""
+        intent = self.intent.intent
+        dock = intent.destination
+        if dock is None or dock.kind != "dock" or intent.confidence < 0.5:
+            return False
+        dx, dy = dock.position[0] - pose[0], dock.position[1] - pose[1]
+        bearing = abs(math.remainder(math.atan2(dy, dx) - pose[2], 2 * math.pi))
+        return math.hypot(dx, dy) <= self.config.intent.line_length and bearing <= math.pi / 3
 
     def _lay(self, t: float, pose: np.ndarray) -> None:
         """Lay the plan to the intended destination (or the next that a plan reaches)."""

@@ -51,9 +51,9 @@ class WayfindingConfig(StrictConfig):
     prune_give: pydantic.confloat(ge=0.0) = pydantic.Field(
         0.05, description="m a shortcut may come closer than the plan did")
     straighten: pydantic.confloat(ge=0.0) = pydantic.Field(
-        0.04, description="m: where the plan drives straight, way-points that stray no more than "
-                          "this from the line between their neighbours are dropped (the search's "
-                          "wiggles), where the spline still keeps the margin")
+        0.04, description="m: where the plan drives straight in a narrow place, way-points that "
+                          "stray no more than this from the line between their neighbours are "
+                          "dropped (the search's wiggles), where the spline still keeps the margin")
     waypoint_spacing: pydantic.PositiveFloat = pydantic.Field(
         0.5, description="m between the way-points along the pruned plan's straight pieces")
     slow_radius: pydantic.PositiveFloat = pydantic.Field(
@@ -63,6 +63,9 @@ class WayfindingConfig(StrictConfig):
     slow_near: pydantic.PositiveFloat = pydantic.Field(
         1.0, description="m: a bend is slowed for only where the footprint passes this close to "
                          "an obstacle (on an open floor the human's pace stands)")
+    narrow: pydantic.PositiveFloat = pydantic.Field(
+        0.3, description="m: a narrow place, where the footprint passes this close to an "
+                         "obstacle: only there is the way straightened")
     spot_turn: pydantic.PositiveFloat = pydantic.Field(
         0.15, description="rad: a plan that starts by turning on the spot this much or more "
                           "turns so first (less: its forward path starts along the turned heading)")
@@ -194,7 +197,7 @@ class Wayfinder:
             if not failing.size:
                 # the way-points the check put in carry the search's centimetre wiggles, which
                 # the spline turns into heading swings: straightened where it still passes
-                straight = self._straightened(poses, kept)
+                straight = self._straightened(poses, kept, plan_gaps)
                 if len(straight) < len(kept):
                     candidate, failing = checked(poses[straight, :2])
                     if not failing.size:
@@ -209,14 +212,18 @@ class Wayfinder:
             kept = sorted(set(kept) | set(fresh[::max(1, len(fresh) // 8)]))
         return None
 
-    def _straightened(self, poses: np.ndarray, kept: list[int]) -> list[int]:
-        """``kept`` without the way-points where the plan drives straight (its heading between
-        the neighbours' poses changes by less than 0.1 rad) and which lie within ``straighten``
-        m of the chord between the neighbours: the search's wiggles, not a bend."""
+    def _straightened(self, poses: np.ndarray, kept: list[int], gaps: np.ndarray) -> list[int]:
+        """``kept`` without the way-points in narrow places (the plan's footprint ``gaps`` below
+        ``narrow``) where the plan drives straight (its heading between the neighbours'
+        poses changes by less than 0.1 rad) and which lie within ``straighten`` m of the chord
+        between the neighbours: the search's wiggles, not a bend."""
         c = self.config
         out = [kept[0]]
         for j in range(1, len(kept) - 1):
             a, k, b = out[-1], kept[j], kept[j + 1]
+            if gaps[k] >= c.narrow:
+                out.append(k)
+                continue
             turned = abs(float(np.sum(np.remainder(np.diff(poses[a:b + 1, 2]) + math.pi, 2 * math.pi) - math.pi)))
             chord = poses[b, :2] - poses[a, :2]
             length = float(np.hypot(*chord))
