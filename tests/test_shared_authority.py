@@ -12,9 +12,8 @@ import pytest
 
 from sequencer_batch import batch_kkt
 from wheelchair_sim.config import ConfigError, validate
-from wheelchair_sim.navigation.sequencer import (MODE_LEVELS, ConfidenceCurve, Mode, Sequencer,
-                                                 human_authority, kinematic_model, mode_weight,
-                                                 weight_from_confidence)
+from wheelchair_sim.navigation.authority import ConfidenceCurve, human_authority, weight_from_confidence
+from wheelchair_sim.navigation.sequencer import MODE_LEVELS, Mode, Sequencer, kinematic_model, mode_weight
 from wheelchair_sim.nodes.navigation_node import NavigationConfig
 
 DT = 0.1

@@ -26,8 +26,14 @@ Pure functions and classes on numpy arrays; no bus, no physics engine (the navig
   configurations ``X^r(k) = [x, y, θ]`` every ``ΔT`` (paper §2.2).
 - ``sequencer``: the sequencer layer: the finite-horizon LQ tracking law with the human's
   control signal as a known exogenous input (paper §2.2.1–2.2.2, eq. 1–19; derived in
-  ``docs/sequencer.md``), its receding-horizon use, the ``R_a`` mode presets, the confidence → ``R_a`` curve, the
-  human's authority under the law and the paper's kinematic model.
+  ``docs/sequencer.md``), its receding-horizon use, the ``R_a`` mode presets and the paper's
+  kinematic model.
+- ``authority``: the authority curve: the DL's confidence → ``R_a``, held against a fast
+  fall, and the human's authority under a law.
+- ``navigator``, ``intent``, ``wayfinding``, ``hybrid_astar``, ``footprint``, ``cost_to_go``:
+  the intent-driven deliberative layer and its SE(2) planner (``docs/navigator.md``,
+  ``docs/planner.md``); ``collision_monitor``: the footprint swept along every command
+  (``docs/collision_monitor.md``).
 - ``blending``: the baseline arbitration the collaborative plan is compared with: linear
   policy blending (Dragan & Srinivasa 2013) of the autonomous sequencer's policy and the
   human's signal by a share α from the DL's confidence, rolled out on the paper's model.
@@ -38,17 +44,15 @@ Pure functions and classes on numpy arrays; no bus, no physics engine (the navig
 """
 from wheelchair_sim.navigation.human import human_control_signal
 from wheelchair_sim.navigation.reference import ReferencePath, nearest_heading, reference_configurations
+from wheelchair_sim.navigation.authority import ConfidenceCurve, human_authority, weight_from_confidence
 from wheelchair_sim.navigation.sequencer import (
-    ConfidenceCurve,
     Mode,
     Plan,
     Sequencer,
-    human_authority,
     kinematic_model,
     mode_weight,
     receding_horizon,
     solve,
-    weight_from_confidence,
 )
 
 __all__ = [

@@ -36,7 +36,7 @@ the sequencer needs (:class:`Decision`):
    reference is the human's own path (or the route), so in free driving the team goes where
    the human alone would (``U = B_h U_h``, whatever ``R_a``).
 3. **``R_a``**: the shared mode's level comes from the confidence through the configured
-   monotone curve (:class:`~wheelchair_sim.navigation.sequencer.ConfidenceCurve`, documented in
+   monotone curve (:class:`~wheelchair_sim.navigation.authority.ConfidenceCurve`, documented in
    ``docs/shared_control.md``): while a detour is driven, the highest confidence the
    recognizer gave its maneuver since it was laid (its later view from the detour's heading
    is the detour's doing; the way back to the line is not handed to the human half way), else
@@ -112,7 +112,7 @@ from .planner import (DEFAULT_MARGIN, WaypointPlanner, footprint_clearance, foot
                       outline_clearance)
 from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_path
 from .wayfinding import WayfindingConfig
-from .sequencer import ConfidenceCurve
+from .authority import Authority, ConfidenceCurve
 from .tracks import MoverTracker, MovingDisc, TrackerConfig
 from .waypoints import SpotTurn, WaypointPath
 
@@ -329,8 +329,8 @@ class DeliberativeLayer:
         self.arrived: float | None = None  # when (s) the chair came within goal_radius of the goal
         self._released = False  # the stick let go since the chair arrived
         self.reached: list[tuple[float, Point]] = []  # (time s, goal): goals driven on from
-        self._confidence_held = (0.0, -math.inf)  # the last decision's confidence, and when (s)
-        self.decision = Decision(None, 0.0, route, self._level(0.0), self._guard(None))
+        self.authority = Authority(c.confidence, c.confidence_step, c.confidence_fall, level)
+        self.decision = Decision(None, 0.0, route, self.authority.level(0.0), self._guard(None))
 
     def _check_goal_on_map(self, world: World, goal: Point) -> None:
         """A goal the layer's map cannot cover (its cells, at ``resolution``, beyond
@@ -431,8 +431,8 @@ class DeliberativeLayer:
             self._approaching = True
         elif maneuver is not Maneuver.STOP:
             self._approaching = False
-        confidence = self._hold_confidence(t, confidence)
-        self.decision = Decision(shown, confidence, path, self._level(confidence),
+        confidence = self.authority.hold(t, confidence)
+        self.decision = Decision(shown, confidence, path, self.authority.level(confidence),
                                  self._guard(Maneuver.APPROACH_OBSTACLE if self._approaching else shown),
                                  self.problem, stop)
         return self.decision
@@ -748,22 +748,6 @@ class DeliberativeLayer:
 
     def _recognition_clearance(self, x, y):
         return self.grid.clearance(x, y, math.inf) - self._front_reach
-
-    def _hold_confidence(self, t: float, confidence: float) -> float:
-        """``confidence`` falling no faster than ``confidence_fall`` per second from the last
-        decision's (rising at once): the hysteresis that keeps ``R_a`` from flicking between
-        the ANM and the human when the recognizer's belief flickers."""
-        last, then = self._confidence_held
-        if math.isfinite(then) and t > then:
-            confidence = max(confidence, last - self.config.confidence_fall * (t - then))
-        self._confidence_held = (confidence, t)
-        return confidence
-
-    def _level(self, confidence: float) -> float:
-        if self.level is not None:
-            return self.level
-        step = self.config.confidence_step
-        return self.config.confidence.level(min(1.0, round(confidence / step) * step))
 
     def _guard(self, maneuver: Maneuver | None) -> float | None:
         if not self.active:
