@@ -28,6 +28,7 @@ Pure functions and classes on numpy arrays; no bus, no physics engine (the navig
   control signal as a known exogenous input (paper §2.2.1–2.2.2, eq. 1–19; derived in
   ``docs/sequencer.md``), its receding-horizon use, the ``R_a`` mode presets and the paper's
   kinematic model.
+- ``goal``: the goal: the way in to it, the rest there, driving on after.
 - ``authority``: the authority curve: the DL's confidence → ``R_a``, held against a fast
   fall, and the human's authority under a law.
 - ``navigator``, ``intent``, ``wayfinding``, ``hybrid_astar``, ``footprint``, ``cost_to_go``:

@@ -71,7 +71,8 @@ human's line defers a detour until the time to collision is below ``dock_commit_
 cruising speed toward a table, avoiding and docking look alike until the human slows (the
 failure Qiang et al. report is a chair that swerves from the table its user docks at).
 
-**The goal** (the scenario's ``goal``, else its route's end; every mode but manual): within
+**The goal** (the scenario's ``goal``, else its route's end; every mode but manual; held by a
+:class:`~wheelchair_sim.navigation.goal.GoalKeeper`, :mod:`~wheelchair_sim.navigation.goal`): within
 ``goal_approach`` of it, with no detour in force, a human whose line (the route, or the path
 their demand drives) passes within ``goal_radius`` of the goal is coming in to it. Without a
 route the layer lays the **way in** (:attr:`DeliberativeLayer.approach`: a B-spline from the
@@ -114,7 +115,8 @@ from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_p
 from .wayfinding import WayfindingConfig
 from .authority import Authority, ConfidenceCurve
 from .tracks import MoverTracker, MovingDisc, TrackerConfig
-from .waypoints import SpotTurn, WaypointPath
+from .goal import GoalKeeper
+from .waypoints import WaypointPath
 
 Point = tuple[float, float]
 _DETOURS = (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT, Maneuver.PASS_DOOR)
@@ -285,7 +287,7 @@ class DeliberativeLayer:
                  level: float | None = None, route: WaypointPath | None = None,
                  goal: Point | None = None, active: bool = True) -> None:
         self.config = c = settings
-        self.chair, self.route, self.goal, self.level, self.active = chair, route, goal, level, active
+        self.chair, self.route, self.level, self.active = chair, route, level, active
         self.inflation = inflation_for(chair, c.margin, c.discs)
         covering = [goal] if goal is not None else []
         if route is not None:
@@ -324,11 +326,8 @@ class DeliberativeLayer:
         self._approaching = False  # APPROACH_OBSTACLE seen, and no other maneuver since but STOP
         self._heard = False
         self._demand = (0.0, 0.0)
-        self.approach: WaypointPath | None = None  # the way in to the goal, while the chair comes in
-        self.approaches: list[tuple[float, WaypointPath]] = []  # (time s, path) laid
-        self.arrived: float | None = None  # when (s) the chair came within goal_radius of the goal
-        self._released = False  # the stick let go since the chair arrived
-        self.reached: list[tuple[float, Point]] = []  # (time s, goal): goals driven on from
+        self.goals = GoalKeeper(goal, route, c.goal_radius, c.goal_approach, c.recognition.path_step,
+                                c.recognition.still_speed)
         self.authority = Authority(c.confidence, c.confidence_step, c.confidence_fall, level)
         self.decision = Decision(None, 0.0, route, self.authority.level(0.0), self._guard(None))
 
@@ -350,12 +349,7 @@ class DeliberativeLayer:
         self.recognizer.hear(t, v, omega)
         self._demand = (float(v), float(omega))
         self._heard = True
-        if self.arrived is not None:
-            if v == 0.0 and omega == 0.0:
-                self._released = True
-            elif self._released:  # neutral, then a push: the goal is reached, the human drives on
-                self.reached.append((round(float(t), 3), self.goal))
-                self.goal, self.approach, self.arrived, self._released = None, None, None, False
+        self.goals.hear(t, v, omega)  # neutral at the goal, then a push: the human drives on
         if abs(omega) < self.config.override_turn:
             self._steering_since = None
         elif self._steering_since is None:
@@ -471,67 +465,10 @@ class DeliberativeLayer:
     # --- the goal -----------------------------------------------------------------------
 
     def _come_in(self, t: float, pose: np.ndarray) -> Point | None:
-        """Where the plan comes to rest now: the goal while the chair comes in to it, else None.
-
-        A detour whose rest passes within ``goal_radius`` of the goal, with the goal within
-        ``goal_approach``, brings the chair in itself: the goal is the stop. With no detour in
-        force and the goal within ``goal_approach``, a human whose line (the
-        route, or the path their demand drives) passes within ``goal_radius`` of the goal is
-        coming in: without a route the layer lays the way in (from the chair, along its
-        heading, to the goal; kept while its footprint keeps ``margin``) and the goal is the
-        stop. The human takes the chair back by steering (``override_turn`` for
-        ``override_time``), as from a detour. Within ``goal_radius`` the chair has arrived."""
-        if self.goal is None:
-            return None
-        goal = np.asarray(self.goal, dtype=float)
-        gap = float(np.hypot(*(goal - pose[:2])))
-        if self.detour is not None:
-            # a detour whose way back runs through the goal region brings the chair in itself
-            if gap > self.config.goal_approach or not self._passes(self.detour.path, pose, goal):
-                return None
-        elif self.approach is None and self.arrived is None:
-            if gap > self.config.goal_approach or not self._heading_for_goal(pose, goal, gap):
-                return None
-            if self.route is None:
-                if gap <= self.config.goal_radius:
-                    return None  # already there: nothing to come in along
-                path = WaypointPath([pose[:2], goal], start_heading=pose[2])
-                if not self._clear(path):
-                    return None  # in the way: the detour's to lay, not a way in
-                self.approach = path
-                self.approaches.append((round(t, 3), path))
-        elif self._steering_since is not None and t - self._steering_since >= self.config.override_time:
-            self.approach, self.arrived, self._released = None, None, False  # the human steers away
-            return None
-        if self.arrived is None and gap <= self.config.goal_radius:
-            self.arrived = round(t, 3)
-        return float(goal[0]), float(goal[1])
-
-    def _passes(self, path: WaypointPath, pose: np.ndarray, goal: np.ndarray) -> bool:
-        """Whether the rest of ``path`` (from the chair at ``pose``) passes within
-        ``goal_radius`` of ``goal``."""
-        if isinstance(path, SpotTurn):
-            return False  # turning on the spot: the way in, if any, is the path after it
-        here = path.locate(pose[0], pose[1])
-        s = np.arange(here, path.path.length + 1e-9, self.config.recognition.path_step)
-        if s.size == 0:
-            return False
-        points = path.path.configurations(s)
-        return float(np.min(np.hypot(points[:, 0] - goal[0], points[:, 1] - goal[1]))) <= self.config.goal_radius
-
-    def _heading_for_goal(self, pose: np.ndarray, goal: np.ndarray, gap: float) -> bool:
-        """Whether the human's line passes within ``goal_radius`` of ``goal`` (``gap`` m from
-        the chair): the route, if it ends there and the chair is on its last ``goal_approach``
-        m (a route may pass its end before: a loop starts where it ends), else the demand's
-        own path."""
-        if self.route is not None:
-            route = self.route
-            return (float(np.hypot(*(route.goal - goal))) <= self.config.goal_radius
-                    and route.path.length - route.progress <= self.config.goal_approach)
-        v, omega = self._demand
-        line = ctrv_path(pose, max(v, self.config.recognition.still_speed), omega,
-                         gap + self.config.goal_radius, self.config.recognition.path_step)
-        return float(np.min(np.hypot(line[:, 0] - goal[0], line[:, 1] - goal[1]))) <= self.config.goal_radius
+        """Where the plan comes to rest now (:meth:`~.goal.GoalKeeper.come_in`)."""
+        steering = self._steering_since is not None and t - self._steering_since >= self.config.override_time
+        return self.goals.come_in(t, pose, self.detour.path if self.detour is not None else None,
+                                  self._demand, steering, self._clear)
 
     def _clear(self, path: WaypointPath) -> bool:
         """Whether ``path`` keeps the footprint ``margin`` m from the grid's obstacles."""
@@ -541,25 +478,15 @@ class DeliberativeLayer:
         return bool(np.min(gaps) >= self.config.margin)
 
     def rest_at_goal(self, X: np.ndarray, halt: Point | None) -> tuple[np.ndarray, Point | None]:
-        """The plan ``X`` (M+1, 3) brought to rest at the decision's ``stop``: the stages past
-        it (the stop behind them along their heading) held where the plan passes it, and the
-        halt the execution layer brakes to the stop, unless ``halt`` (the guard's) comes first."""
-        stop = self.decision.stop
-        if stop is None:
-            return X, halt
-        goal = np.asarray(stop)
-        ahead = (goal[0] - X[:, 0]) * np.cos(X[:, 2]) + (goal[1] - X[:, 1]) * np.sin(X[:, 2])
-        past = np.flatnonzero(ahead[1:] <= 0.0) + 1
-        if past.size:
-            k = int(past[0])
-            share = ahead[k - 1] / (ahead[k - 1] - ahead[k]) if ahead[k - 1] > 0.0 else 0.0
-            X = X.copy()
-            X[k:] = X[k - 1] + share * (X[k] - X[k - 1])
-        if halt is not None:
-            first = np.hypot(halt[0] - X[0, 0], halt[1] - X[0, 1]) <= np.hypot(*(goal - X[0, :2]))
-            if first:
-                return X, halt
-        return X, (float(goal[0]), float(goal[1]))
+        """The plan ``X`` brought to rest at the decision's ``stop`` (:meth:`~.goal.GoalKeeper.rest`)."""
+        return self.goals.rest(X, halt, self.decision.stop)
+
+    # the goal's state, read as the layer's own (the node's notes, the metrics, the tests)
+    goal = property(lambda self: self.goals.goal)
+    approach = property(lambda self: self.goals.approach)
+    approaches = property(lambda self: self.goals.approaches)
+    arrived = property(lambda self: self.goals.arrived)
+    reached = property(lambda self: self.goals.reached)
 
     def _steer(self, t: float, pose: np.ndarray, maneuver: Maneuver | None, confidence: float,
                doorway: str | None = None, time_to_collision: float = math.inf) -> None:
