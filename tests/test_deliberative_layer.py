@@ -269,13 +269,13 @@ def layer(obstacles=(), **settings):
 def test_the_guard_cuts_a_plan_into_an_obstacle_and_never_one_away_from_it():
     dl = layer([box("obstacle", 3.0, 0.0)])
     toward = np.column_stack([np.linspace(0.5, 2.5, 11), np.zeros(11), np.zeros(11)])
-    cut, halt = dl.guard(toward, 0.2)
+    cut, halt = dl.plan_guard.cut(toward, 0.2)
     assert halt is not None and halt[0] < 2.5
     assert np.all(cut[:, 0] <= halt[0] + 1e-12)
     away = toward[::-1] - [0.4, 0.0, 0.0]  # the same stages, driven backwards from near the box
-    kept, none = dl.guard(away, 0.2)
+    kept, none = dl.plan_guard.cut(away, 0.2)
     assert none is None and np.array_equal(kept, away)
-    assert dl.guard(toward, None) == (toward, None)  # manual mode: no guard
+    assert dl.plan_guard.cut(toward, None) == (toward, None)  # manual mode: no guard
 
 
 @pytest.mark.parametrize("settings, field", [

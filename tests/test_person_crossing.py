@@ -51,7 +51,7 @@ def test_the_chair_yields_to_the_person_and_then_drives_on_to_the_goal(runs):
     assert np.max(x[t <= PERSON_WALKS[1]]) + 0.8 < 4.0 - 0.25 - 0.2  # its front short of them
     assert report.goal.time_to_goal_s is not None  # and went on once they had passed
     navigation = result.node("navigation")
-    assert navigation.deliberative.yields > 0
+    assert navigation.deliberative.plan_guard.yields > 0
     assert navigation.deliberative.detours == []  # it yields: no way round a crossing person
 
 
@@ -103,7 +103,7 @@ def hallway(*discs, walls=True):
              for n, y in (("l", 1.5), ("r", -1.5))] if walls else []
     dl = DeliberativeLayer(config.validate(World, {"obstacles": walls}, "world"),
                            DriveGeometry.of(ChairSpec()), DeliberativeConfig(), goal=(10.0, 0.0))
-    dl.movers = Movers(*discs)
+    dl.plan_guard.movers = Movers(*discs)
     return dl
 
 
@@ -118,26 +118,26 @@ def person(y, vy, x=4.0):
 
 def test_a_person_about_to_cross_cuts_the_plan_short_of_their_way():
     dl = hallway(person(-1.0, 1.0))
-    cut, halt = dl.guard(plan(2.2), 0.2, 0.0)
+    cut, halt = dl.plan_guard.cut(plan(2.2), 0.2, 0.0)
     assert halt is not None and halt[0] + 0.8 <= 4.0 - 0.25 - 0.2 + 1e-9
     assert np.all(cut[:, 0] <= halt[0] + 1e-12)
-    assert dl.guard(plan(2.2), None, 0.0)[1] is None  # manual mode: no guard
+    assert dl.plan_guard.cut(plan(2.2), None, 0.0)[1] is None  # manual mode: no guard
 
 
 def test_a_person_who_has_crossed_and_walks_on_lets_the_chair_pass():
     dl = hallway(person(0.9, 1.0), walls=False)  # on the open floor: nothing to turn back at
-    assert dl.guard(plan(2.2), 0.2, 0.0)[1] is None
+    assert dl.plan_guard.cut(plan(2.2), 0.2, 0.0)[1] is None
     dl = hallway(person(-0.9, 1.0), walls=False)  # not yet across: the chair waits
-    assert dl.guard(plan(2.2), 0.2, 0.0)[1] is not None
+    assert dl.plan_guard.cut(plan(2.2), 0.2, 0.0)[1] is not None
 
 
 def test_a_person_walking_to_the_wall_may_turn_back_so_the_chair_waits():
     dl = hallway(person(0.9, 1.0))  # past the chair's way, 0.3 m short of the wall
-    assert dl.guard(plan(2.2), 0.2, 0.0)[1] is not None
+    assert dl.plan_guard.cut(plan(2.2), 0.2, 0.0)[1] is not None
 
 
 def test_standing_and_backing_away_are_never_cut():
     dl = hallway(person(-0.5, 1.0, x=3.4))  # right in front of the chair's nose
     standing = np.tile([2.6, 0.0, 0.0], (11, 1))
-    assert dl.guard(standing, 0.2, 0.0)[1] is None
-    assert dl.guard(plan(2.6, speed=-0.3), 0.2, 0.0)[1] is None
+    assert dl.plan_guard.cut(standing, 0.2, 0.0)[1] is None
+    assert dl.plan_guard.cut(plan(2.6, speed=-0.3), 0.2, 0.0)[1] is None

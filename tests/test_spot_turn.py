@@ -74,7 +74,7 @@ def test_the_guard_lets_the_chair_stand_and_turn_where_driving_on_closes_in():
     stages = 11
     # on toward the far wall while turning left: the way on closes in, the turn alone does not
     X = np.column_stack([np.linspace(6.45, 6.75, stages), np.zeros(stages), np.linspace(0.0, 0.8, stages)])
-    cut, halt = dl.guard(X, 0.03)
+    cut, halt = dl.plan_guard.cut(X, 0.03)
     assert halt is not None and halt[0] < 6.75
     k = int(np.argmax(cut[:, 0] >= halt[0] - 1e-12))
     assert np.allclose(cut[k:, :2], cut[k, :2])  # it stands ...
@@ -82,6 +82,6 @@ def test_the_guard_lets_the_chair_stand_and_turn_where_driving_on_closes_in():
     # where the turn itself closes in (the nose swung into the wall), it stands still
     tight = X.copy()
     tight[:, 0] += 0.1
-    cut, halt = dl.guard(tight, 0.03)
+    cut, halt = dl.plan_guard.cut(tight, 0.03)
     assert halt is not None
     assert cut[-1, 2] < 0.8

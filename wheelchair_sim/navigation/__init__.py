@@ -29,6 +29,7 @@ Pure functions and classes on numpy arrays; no bus, no physics engine (the navig
   ``docs/sequencer.md``), its receding-horizon use, the ``R_a`` mode presets and the paper's
   kinematic model.
 - ``goal``: the goal: the way in to it, the rest there, driving on after.
+- ``guard``: the sequencer's plan cut short of obstacles and movers' ways.
 - ``authority``: the authority curve: the DL's confidence → ``R_a``, held against a fast
   fall, and the human's authority under a law.
 - ``navigator``, ``intent``, ``wayfinding``, ``hybrid_astar``, ``footprint``, ``cost_to_go``:

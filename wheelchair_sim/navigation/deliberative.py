@@ -48,22 +48,8 @@ the sequencer needs (:class:`Decision`):
    other (a chair whose human turns into a wall swung ±0.8 rad for ten seconds so). Confidences are rounded to ``confidence_step`` so the
    sequencer's gains are computed for a few levels only.
 
-**The guard** (every mode but manual): the sequencer's plan ``X(1) … X(M)`` is cut where the
-footprint rectangle (its outline, :func:`~wheelchair_sim.navigation.planner.outline_clearance`)
-comes within ``guard_margin`` of an obstacle the grid holds while getting closer (off the map counts as free here: the guard stops the chair at obstacles, not at the
-map's edge; stages that move away from an obstacle are never cut, so the chair can always
-back off): the cut plan stands at its last clear stage, and the execution layer brakes to it on a
-braking curve.
-**Movers** (:attr:`DeliberativeLayer.movers`, the lidar's tracks,
-:mod:`~wheelchair_sim.navigation.tracks`; a node that keeps them sets it) are no part of the
-grid: stage ``k`` of the plan (``k·ΔT`` ahead) is also cut where the outline comes within the
-margin of a mover's **swept band** from that time on (its centre's way over
-``mover_horizon`` s at constant velocity, to a wall and back from it: it may turn back there;
-:meth:`DeliberativeLayer._mover_gaps`), closer than the chair standing at ``X(0)`` would be.
-The chair so stops short of a crossing person's way and goes on once it is clear: it yields,
-where the recognizer, which never sees a mover, lays no detour round them (going round
-someone who walks across the chair's way is going behind them, where they came from).
-This is what stops the chair short of a wall across the corridor (STOP). It keeps only
+**The guard** (:mod:`~wheelchair_sim.navigation.guard`, every mode but manual) cuts the
+sequencer's plan short of obstacles and of movers' ways. This is what stops the chair short of a wall across the corridor (STOP). It keeps only
 ``dock_margin`` while the human approaches on purpose (APPROACH_OBSTACLE), so docking at a
 table is not refused (also when the creeping chair is then judged STOP: the approach holds
 until another maneuver), and ``door_margin`` while passing a doorway. A marked dock on the
@@ -79,7 +65,7 @@ route the layer lays the **way in** (:attr:`DeliberativeLayer.approach`: a B-spl
 chair, along its heading, to the goal, if its footprint keeps ``margin``; no new detour is laid
 while it is driven: what lies beyond the goal is not in the way), and the decision's ``stop`` is
 the goal: the plan is held where it passes the goal and the execution layer brakes to it
-(:meth:`DeliberativeLayer.rest_at_goal`), so the chair stands at the goal whatever the stick
+(:meth:`~wheelchair_sim.navigation.goal.GoalKeeper.rest`), so the chair stands at the goal whatever the stick
 does. Within ``goal_radius`` the chair has **arrived** (:attr:`DeliberativeLayer.arrived`);
 once the stick is let go there, the next push counts the goal as reached (:attr:`reached`)
 and drops it: the human drives on, as after a failsafe (neutral, then push). Steering away
@@ -109,20 +95,19 @@ from ..plant.world import Obstacle, World
 from .occupancy import DEFAULT_RESOLUTION, OccupancyGrid, inflation_for, obstacle_bounds
 from .hybrid_astar import HybridAStarConfig
 from .intent import IntentConfig
-from .planner import (DEFAULT_MARGIN, WaypointPlanner, footprint_clearance, footprint_outline,
-                      outline_clearance)
+from .planner import DEFAULT_MARGIN, WaypointPlanner, footprint_clearance
 from .recognition import ManeuverRecognizer, Maneuver, RecognitionConfig, ctrv_path
 from .wayfinding import WayfindingConfig
 from .authority import Authority, ConfidenceCurve
-from .tracks import MoverTracker, MovingDisc, TrackerConfig
+from .tracks import TrackerConfig
 from .goal import GoalKeeper
+from .guard import Guard
 from .waypoints import WaypointPath
 
 Point = tuple[float, float]
 _DETOURS = (Maneuver.AVOID_LEFT, Maneuver.AVOID_RIGHT, Maneuver.PASS_DOOR)
 _SIDE = {Maneuver.AVOID_LEFT: 1.0, Maneuver.AVOID_RIGHT: -1.0, Maneuver.PASS_DOOR: 0.0}
 MAX_MAP_CELLS = 4e7  # the largest map the layer builds (a square of 316 m at 5 cm; 160 MB a layer)
-_OUTLINE_SPACING = 0.1  # m between the guard's points on the footprint's outline (a post is wider)
 
 
 class DeliberativeConfig(StrictConfig):
@@ -310,8 +295,7 @@ class DeliberativeLayer:
         self._front = centres[-1]  # m ahead of the axle: the recognizer looks from there
         self._front_reach = radius + c.margin
         self.detour: Detour | None = None
-        self.movers: MoverTracker | None = None  # the lidar's tracks, when a node keeps them
-        self.yields = 0  # plans cut for a mover's way
+        self.plan_guard = Guard(self.grid, chair, c.mover_horizon)  # the movers: a node that keeps them sets them
         self._start_problem: str | None = None
         self._goal_problem: str | None = None
         self.detours: list[tuple[float, Maneuver, WaypointPath]] = []  # (time s, for, path) laid
@@ -476,10 +460,6 @@ class DeliberativeLayer:
         gaps = footprint_clearance(self.grid, self.chair, path.path.configurations(s), self.config.discs,
                                    outside=math.inf)
         return bool(np.min(gaps) >= self.config.margin)
-
-    def rest_at_goal(self, X: np.ndarray, halt: Point | None) -> tuple[np.ndarray, Point | None]:
-        """The plan ``X`` brought to rest at the decision's ``stop`` (:meth:`~.goal.GoalKeeper.rest`)."""
-        return self.goals.rest(X, halt, self.decision.stop)
 
     # the goal's state, read as the layer's own (the node's notes, the metrics, the tests)
     goal = property(lambda self: self.goals.goal)
@@ -684,102 +664,3 @@ class DeliberativeLayer:
         if maneuver is Maneuver.PASS_DOOR:
             return self.config.door_margin
         return self.config.guard_margin
-
-    def guard(self, X: np.ndarray, margin: float | None, time: float | None = None,
-              period: float = 0.1) -> tuple[np.ndarray, tuple[float, float] | None]:
-        """The plan ``X`` (M+1, 3; stage k at ``time + k·period`` s) cut where the footprint
-        comes within ``margin`` m of an obstacle while getting closer, or of a mover's way
-        (:meth:`_mover_gaps`) closer than standing at ``X[0]`` would; and where it must halt
-        (None: not cut)."""
-        if margin is None:
-            return X, None
-        failing = np.zeros(len(X) - 1, dtype=bool)
-        reach = float(np.max(np.hypot(X[:, 0] - X[0, 0], X[:, 1] - X[0, 1]))) + self.chair.circumscribed_radius
-        if self.grid.clearance(X[0, 0], X[0, 1], math.inf) <= reach + margin:
-            # an obstacle within the plan's reach: the outline's check (else one lookup is enough)
-            gaps = np.minimum(outline_clearance(self.grid, self.chair, X, _OUTLINE_SPACING, outside=math.inf), 1e9)
-            failing |= (gaps[1:] < margin) & (np.diff(gaps) < 0)
-        discs = self.movers.movers(time) if self.movers is not None and time is not None else []
-        yielding = False
-        for disc in discs:
-            gaps, standing = self._mover_gaps(X, disc, period, reach + margin)
-            if gaps is not None:
-                cut = (gaps[1:] < margin) & (gaps[1:] < standing[1:] - 1e-9)
-                yielding |= bool(cut.any()) and not failing[:int(np.argmax(cut)) + 1].any()
-                failing |= cut
-        if not failing.any():
-            return X, None
-        self.yields += yielding
-        k = int(np.flatnonzero(failing)[0]) + 1
-        turning = X.copy()
-        turning[k:, :2] = X[k - 1, :2]
-        if not yielding and self._turn_clear(turning, k, margin):
-            # the way on closes in, the turn it makes does not: the chair stands and turns
-            # (into a junction's branch, a door's way through), as a human would
-            return turning, (float(X[k - 1, 0]), float(X[k - 1, 1]))
-        X = X.copy()
-        X[k:] = X[k - 1]
-        return X, (float(X[k - 1, 0]), float(X[k - 1, 1]))
-
-    def _turn_clear(self, X: np.ndarray, k: int, margin: float) -> bool:
-        """Whether the stages ``k`` on of ``X`` (which only turn there) keep the outline
-        ``margin`` m from the grid's obstacles, or come no closer."""
-        if abs(float(X[-1, 2] - X[k - 1, 2])) < 1e-3:
-            return False  # no turn to keep
-        gaps = np.minimum(outline_clearance(self.grid, self.chair, X[k - 1:], _OUTLINE_SPACING, outside=math.inf), 1e9)
-        return bool(np.all((gaps[1:] >= margin) | (np.diff(gaps) >= 0)))
-
-    def _mover_gaps(self, X: np.ndarray, disc: MovingDisc, period: float,
-                    reach: float) -> tuple[np.ndarray | None, np.ndarray | None]:
-        """The footprint outline's gap (m) at each stage k of ``X`` to the mover's **swept band**
-        from the time of stage k on, and the same gap for the chair standing at ``X[0]``; None
-        when the band is out of the plan's ``reach``.
-
-        The band is the segment its centre walks, widened by its radius: from where it will be
-        at stage k (its velocity) to ``mover_horizon`` s ahead at its ``pace`` along its
-        ``heading``. A mover whose way runs into an obstacle of the grid (a person walking to
-        the hallway's wall) stops there or turns back, and nobody can tell which: its way ends
-        at the wall and the rest of the horizon is walked back from there, so the band reaches
-        back over the way it came, until it has stood long enough to be no mover."""
-        horizon = self.config.mover_horizon
-        centre = np.array([disc.x, disc.y])
-        velocity = np.array([disc.vx, disc.vy])
-        u = np.array(disc.heading)
-        walk = max(disc.pace, disc.speed) * horizon  # m
-        end = centre + walk * u
-        if _segment_distance(X[0, :2][None, :], centre - walk * u, end)[0] - disc.radius > reach:
-            return None, None  # not even the way there and back comes within the plan's reach
-        steps = np.linspace(0.0, walk, max(2, int(math.ceil(walk / self.grid.resolution)) + 1))
-        way = centre[None, :] + steps[:, None] * u[None, :]
-        blocked = np.flatnonzero(self.grid.clearance(way[:, 0], way[:, 1], math.inf) < disc.radius)
-        back = None
-        if blocked.size:
-            wall = float(steps[max(int(blocked[0]) - 1, 0)])  # m to where it meets the wall
-            end = centre + wall * u
-            back = -(walk - 2 * wall)  # m along u where the rest of the horizon takes it back to
-        lead = np.minimum(np.arange(len(X)) * period, horizon)
-        along = lead * float(velocity @ u)  # m along u where it will be at each stage
-        along = np.minimum(along, float((end - centre) @ u))  # no farther than the wall
-        if back is not None:
-            along = np.minimum(along, back)  # or back over the way it came
-        starts = centre[None, :] + along[:, None] * u[None, :]  # (M+1, 2)
-        outline = footprint_outline(self.chair, _OUTLINE_SPACING)
-
-        def points(poses):  # the outline in the world frame, (stages, P, 2)
-            c, s = np.cos(poses[:, 2])[:, None], np.sin(poses[:, 2])[:, None]
-            return np.stack([poses[:, 0:1] + c * outline[None, :, 0] - s * outline[None, :, 1],
-                             poses[:, 1:2] + s * outline[None, :, 0] + c * outline[None, :, 1]], axis=-1)
-
-        moving = _segment_distance(points(X), starts[:, None, :], end).min(axis=1) - disc.radius
-        here = np.repeat(X[:1], len(X), axis=0)
-        standing = _segment_distance(points(here), starts[:, None, :], end).min(axis=1) - disc.radius
-        return moving, standing
-
-
-def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance (m) from ``points`` (..., 2) to the segments from ``a`` to ``b`` (broadcast)."""
-    ab = b - a
-    length2 = np.sum(ab * ab, axis=-1)
-    t = np.clip(np.sum((points - a) * ab, axis=-1) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
-    nearest = a + t[..., None] * ab
-    return np.hypot(*np.moveaxis(points - nearest, -1, 0))

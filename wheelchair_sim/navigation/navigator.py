@@ -21,7 +21,7 @@ are the same. Every update:
    it, or when its first stretch is driven, at most once per ``replan_period``; a failed plan
    is not asked again until the chair, the grid or the intent has changed. No plan to any
    plausible destination is STOP: the guard and the collision monitor stop the chair short.
-4. **The goal** (unchanged, :meth:`~.deliberative.DeliberativeLayer.rest_at_goal`): the plan
+4. **The goal** (unchanged, :class:`~.goal.GoalKeeper`): the plan
    comes to rest at the goal; a release there and a push drive on.
 """
 from __future__ import annotations

@@ -1,7 +1,9 @@
 """The navigation controller: Kelouwani 2013's three layers in one node, and the chair's
-safety. One step, as a straight line: the deliberative layer's decision, the sequencer's plan
-on it, the guard and the goal's rest on that plan, the execution layer (with the collision
-monitor) tracking it; the failsafes in front of every wheel command. The whole of it, the
+safety. One step, as a straight line: the deliberative layer's decision (intent, plan,
+authority: ``navigation/deliberative.py`` or ``navigator.py``), the sequencer's plan on it
+(``sequencer.py``), the guard's cut (``guard.py``) and the goal's rest (``goal.py``) on that
+plan, the execution layer tracking it (``execution.py``, the collision monitor,
+``collision_monitor.py``, vetting each command); the failsafes in front of every wheel command. The whole of it, the
 human's bounds and the failsafes: ``docs/navigation_node.md``."""
 from __future__ import annotations
 
@@ -108,7 +110,7 @@ class NavigationNode(Perception, Watchdogs, Node):
             link.subscribe(self._hear_lidar)
             grid = self.deliberative.grid
             self.movers = MoverTracker(grid.map_clearance, self.config.deliberative.tracks)
-            self.deliberative.movers = self.movers
+            self.deliberative.plan_guard.movers = self.movers
             # with the lidar's sweeps the sonars' cones add only their arcs: an echo marks the
             # whole arc of the cone at its range (the inverse model cannot tell where in the
             # cone it came from), phantom cells the lidar must keep freeing
@@ -183,9 +185,9 @@ class NavigationNode(Perception, Watchdogs, Node):
             self.signals = Signals(vector(u_h), vector(plan.U_a[0]), vector(plan.U[0] / c.sequencer_period),
                                    maneuver, decision.level)
         self._driven = True
-        X, halt = self.deliberative.guard(plan.X, decision.guard_margin, now, c.sequencer_period)
+        X, halt = self.deliberative.plan_guard.cut(plan.X, decision.guard_margin, now, c.sequencer_period)
         self.guard_cuts += halt is not None
-        X, halt = self.deliberative.rest_at_goal(X, halt)
+        X, halt = self.deliberative.goals.rest(X, halt, decision.stop)
         self.execution.follow(TimedPlan(now, c.sequencer_period, X, halt))
 
     def _blended(self, decision, reference: np.ndarray, u_h: np.ndarray, x0: np.ndarray) -> BlendedPlan:
@@ -299,7 +301,7 @@ class NavigationNode(Perception, Watchdogs, Node):
             "problem": dl.problem, "detours_planned": dl.plans,
             "plan_failures": [f"{t:.3f} {message}" for t, message in dl.plan_failures],
             "maneuver_changes": dl.maneuver_changes, "overrides": dl.overrides,
-            "guard_cuts": self.guard_cuts, "yields": dl.yields,
+            "guard_cuts": self.guard_cuts, "yields": dl.plan_guard.yields,
             "monitor": ({action.value: count for action, count in self.execution.monitor.counts.items()}
                         if self.execution.monitor is not None else None), "arrived": dl.arrived,
             "goals_reached": [t for t, _ in dl.reached],
