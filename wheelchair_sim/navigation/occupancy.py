@@ -249,11 +249,12 @@ class OccupancyGrid:
                 field = np.full(self.shape, -np.inf if occupied.any() else np.inf)
             field.flags.writeable = False
             self._signed = field
+            self._signed_uniform = not np.isfinite(field.flat[0])  # no obstacle, or no free cell
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         fi = (x - self.origin[0]) / self.resolution - 0.5
         fj = (y - self.origin[1]) / self.resolution - 0.5
         shape = np.broadcast(fi, fj).shape
-        if not np.all(np.isfinite(self._signed)):
+        if self._signed_uniform:
             values = np.full(shape, float(self._signed.flat[0]))
         else:
             values = ndimage.map_coordinates(self._signed, [np.atleast_1d(fi).ravel(), np.atleast_1d(fj).ravel()],
