@@ -85,3 +85,10 @@ def test_the_guard_lets_the_chair_stand_and_turn_where_driving_on_closes_in():
     cut, halt = dl.plan_guard.cut(tight, 0.03)
     assert halt is not None
     assert cut[-1, 2] < 0.8
+
+
+def test_a_way_shorter_than_a_bend_is_regulated_without_fault():
+    short = WaypointPath([(0.0, 0.0), (0.06, 0.01), (0.12, 0.03)], start_heading=0.0)
+    short.regulate(0.9, 0.25, where=np.ones(len(short.samples), dtype=bool))
+    assert 0.25 <= short.pace_factor(0.0, 0.0) <= 1.0
+    assert short.window(0.0, 0.0, 0.8, 0.1, 5).shape == (6, 3)

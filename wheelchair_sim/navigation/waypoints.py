@@ -89,6 +89,15 @@ class WaypointPath:
         """Put the chair's progress at ``progress`` m along the path (after it left the path)."""
         self.progress = float(min(max(progress, 0.0), self.path.length))
 
+    def pace_factor(self, x: float, y: float) -> float:
+        """The share (0 … 1] of the human's pace this path allows at the chair's progress nearest
+        ``(x, y)`` (:meth:`regulate`; 1 where it is not regulated)."""
+        if self._slowdown is None:
+            return 1.0
+        here = self.locate(x, y)
+        last = len(self._s) - 1
+        return float(self._slowdown[min(int(here / self.path.length * last), last)])
+
     def window(self, x: float, y: float, pace: float, dt: float, M: int,
                heading: float | None = None) -> np.ndarray:
         """``X^r(0) … X^r(M)``, shape (M+1, 3), from the chair's progress at ``pace`` m/s
@@ -127,7 +136,7 @@ def _regulated(s: np.ndarray, heading: np.ndarray, slow_radius: float, least_pac
         return np.ones(len(s))
     step = float(s[1] - s[0])
     curvature = np.abs(np.gradient(heading, s))
-    span = max(1, int(round(_BEND_SPAN / step)))
+    span = min(max(1, int(round(_BEND_SPAN / step))), len(s))  # numpy's "same" is the longer's length
     curvature = np.convolve(curvature, np.ones(span) / span, mode="same")
     factor = np.clip(1.0 / (np.maximum(curvature, 1e-9) * slow_radius), least_pace, 1.0)
     if where is not None:
@@ -172,6 +181,10 @@ class SpotTurn:
     def done(self, heading: float) -> bool:
         """Whether the chair, heading ``heading``, has turned to within ``tolerance``."""
         return abs(self.remaining(heading)) <= self.tolerance
+
+    def pace_factor(self, x: float, y: float) -> float:
+        """1: the turn's own rate follows the human's push (:meth:`window`)."""
+        return 1.0
 
     def deviation(self, x: float, y: float) -> float:
         """Distance from ``(x, y)`` to the centre, m."""

@@ -70,7 +70,9 @@ class NavigationConfig(StrictConfig):
     required_nodes: tuple[pydantic.conint(ge=1, le=127), ...] = pydantic.Field(
         (3, 4), description="peers without which the chair must not move (plant, estimator)")
     resync_distance: pydantic.PositiveFloat = pydantic.Field(
-        1.0, description="m; a chair this far from its plan is planned for afresh from its pose")
+        0.3, description="m; a chair this far from its plan is planned for afresh from its pose "
+                         "(a plan that runs on ahead of a chair held to the human's speed is not "
+                         "caught up with: the tracker weaves behind it)")
     resync_heading: pydantic.PositiveFloat = pydantic.Field(1.2, description="rad; likewise")
 
     @pydantic.field_validator("waypoints")

@@ -98,6 +98,7 @@ class NavigationNode(Perception, Watchdogs, Node):
         self._pace = MotionLimiter(c.profile)  # the reference's speed, as the chair can follow it
         self.resyncs = 0
         self._afresh = True  # the next plan starts from the measured pose
+        self._bend = 1.0  # the share of the human's pace the path allows where the chair is
         self.every(c.sequencer_period, self._sequence, "sequencer")
         self.every(self.period, self._execute, "execution")
         self.every(catalog.by_name["STATUS"].cycle_time, self._status, "status")
@@ -164,9 +165,14 @@ class NavigationNode(Perception, Watchdogs, Node):
         now = self.clock()
         decision = self._deliberate(now)
         x0 = self._plan_state(now)
-        # the human's signal as the drive profile lets the chair carry it out
+        # the human's signal as the drive profile lets the chair carry it out; where the path
+        # bends near obstacles no faster than the bend allows (the path's pace factor: the
+        # team slows there, the human's push with it, as a speed zone)
         v_h, omega_h = self._human_signal.velocity
-        u_h = human_control_signal(v_h, omega_h, x0[2])
+        self._bend = 1.0
+        if decision.path is not None and hasattr(decision.path, "pace_factor"):
+            self._bend = decision.path.pace_factor(x0[0], x0[1])
+        u_h = human_control_signal(v_h * self._bend, omega_h, x0[2])
         if decision.path is not None:
             pace = v_h
             if c.reference_speed is not None:
@@ -265,7 +271,9 @@ class NavigationNode(Perception, Watchdogs, Node):
         self._update_failsafe()
         now = self.clock()
         if not self.command.holding and self.execution.plan is not None:
-            left, right = self.execution.step(now, tuple(self.pose), human=self.command.demand)
+            v_h, omega_h = self.command.demand
+            bound = (v_h * self._bend if v_h > 0.0 else v_h, omega_h)  # the bend's speed zone
+            left, right = self.execution.step(now, tuple(self.pose), human=bound)
             planned = self.execution.reference[:3]
             verdict = self.execution.verdict
             if verdict is not None and verdict.action in (Action.LIMIT, Action.STOP):
