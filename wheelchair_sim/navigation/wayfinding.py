@@ -140,7 +140,7 @@ class Wayfinder:
         runs = plan.stretches()
         turn = None
         if runs and runs[0][0] == 0:
-            turned = float(np.sum(np.remainder(np.diff(runs[0][1][:, 2]) + math.pi, 2 * math.pi) - math.pi))
+            turned = _turned(runs[0][1][:, 2])
             if abs(turned) >= self.config.spot_turn:
                 end = runs[0][1][-1]
                 turn = SpotTurn(end[:2], float(end[2]), self.config.spot_turn_rate,
@@ -224,7 +224,7 @@ class Wayfinder:
             if gaps[k] >= c.narrow:
                 out.append(k)
                 continue
-            turned = abs(float(np.sum(np.remainder(np.diff(poses[a:b + 1, 2]) + math.pi, 2 * math.pi) - math.pi)))
+            turned = abs(_turned(poses[a:b + 1, 2]))
             chord = poses[b, :2] - poses[a, :2]
             length = float(np.hypot(*chord))
             off = (abs(chord[0] * (poses[k, 1] - poses[a, 1]) - chord[1] * (poses[k, 0] - poses[a, 0])) / length
@@ -313,3 +313,8 @@ class Wayfinder:
                 if math.isfinite(gain) and gain >= c.serve_ratio * length:
                     served += belief
         return min(1.0, served)
+
+
+def _turned(headings: np.ndarray) -> float:
+    """rad turned along a run of ``headings`` (each step the shorter way, signed)."""
+    return float(np.sum(np.remainder(np.diff(headings) + math.pi, 2 * math.pi) - math.pi))

@@ -169,11 +169,6 @@ class SpotTurn:
             raise ValueError(f"rate ({rate}), full_pace ({full_pace}) and tolerance ({tolerance}) must be > 0")
         self.heading, self.rate, self.full_pace, self.tolerance = float(heading), rate, full_pace, tolerance
 
-    @property
-    def goal(self) -> np.ndarray:
-        """Where the chair stands for the turn, ``[x, y]``."""
-        return self.centre
-
     def remaining(self, heading: float) -> float:
         """rad still to turn from ``heading`` (signed, the shorter way)."""
         return math.remainder(self.heading - heading, 2 * math.pi)

@@ -170,7 +170,7 @@ class NavigationNode(Perception, Watchdogs, Node):
         # team slows there, the human's push with it, as a speed zone)
         v_h, omega_h = self._human_signal.velocity
         self._bend = 1.0
-        if decision.path is not None and hasattr(decision.path, "pace_factor"):
+        if decision.path is not None:
             self._bend = decision.path.pace_factor(x0[0], x0[1])
         u_h = human_control_signal(v_h * self._bend, omega_h, x0[2])
         if decision.path is not None:
