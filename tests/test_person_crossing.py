@@ -44,10 +44,12 @@ def test_the_chair_yields_to_the_person_and_then_drives_on_to_the_goal(runs):
     assert report.contact.collisions == 0 and report.contact.min_clearance_m >= 0.2
     t, x, v = speeds(result)
     ahead = (t >= PERSON_STRAIGHT_AHEAD) & (t <= PERSON_WALKS[1])
-    # it stood while they crossed, creeping up to the margin as their band moved on: 7 cm at
-    # 0.19 m/s at the most (the braking curve, the limiter's own with its jerk, stops it 2.5 cm
-    # earlier than the bare square root did, and it then creeps 7 cm where it crept 4.5 at 0.12)
-    assert np.max(v[ahead]) < 0.2
+    # it came to a stand while they crossed and crept no faster than 0.2 m/s after that, up to
+    # the margin as their band moved on (with the tracker's gains of docs/navigator.md it
+    # brakes once, to a stand at 5.5 s; with twice its lateral gain it stood at 5.3 s and then
+    # crept 7 cm at 0.18 m/s to the same spot)
+    stood = np.flatnonzero(ahead & (v < 0.05))
+    assert stood.size and np.max(v[stood[0]:][ahead[stood[0]:]]) < 0.2
     assert np.max(x[t <= PERSON_WALKS[1]]) + 0.8 < 4.0 - 0.25 - 0.2  # its front short of them
     assert report.goal.time_to_goal_s is not None  # and went on once they had passed
     navigation = result.node("navigation")

@@ -200,6 +200,9 @@ class DeliberativeConfig(StrictConfig):
                           "to lead")
     stray_distance: pydantic.PositiveFloat = pydantic.Field(
         0.5, description="navigator: m from its plan at which the chair is planned for afresh")
+    held_replan: pydantic.PositiveFloat = pydantic.Field(
+        1.0, description="navigator: s the guard may hold the chair on its plan (every plan cut "
+                         "at its first stage) before the way is laid afresh from where it stands")
     map_period: pydantic.PositiveFloat = pydantic.Field(
         0.2, description="s between the lidar sweeps folded into the sensed map at the least (a "
                          "costmap's update rate; the mover tracker reads every sweep)")

@@ -43,6 +43,9 @@ class Guard:
         self.grid, self.chair, self.mover_horizon = grid, chair, mover_horizon
         self.movers: MoverTracker | None = None  # the lidar's tracks, when a node keeps them
         self.yields = 0  # plans cut for a mover's way
+        # since when (s) every plan has been cut at its first stage: the chair held where it
+        # stands (None: it is not); the deliberative layer lays its way afresh from there
+        self.holding_since: float | None = None
 
     def cut(self, X: np.ndarray, margin: float | None, time: float | None = None,
               period: float = 0.1) -> tuple[np.ndarray, tuple[float, float] | None]:
@@ -50,6 +53,20 @@ class Guard:
         comes within ``margin`` m of an obstacle while getting closer, or of a mover's way
         (:meth:`_mover_gaps`) closer than standing at ``X[0]`` would; and where it must halt
         (None: not cut)."""
+        X, halt = self._cut(X, margin, time, period)
+        held = halt is not None and math.dist(halt, (float(X[0, 0]), float(X[0, 1]))) < 1e-9
+        if not held or time is None:
+            self.holding_since = None
+        elif self.holding_since is None:
+            self.holding_since = time
+        return X, halt
+
+    def held_for(self, time: float) -> float:
+        """How long (s) to ``time`` every plan has been cut at its first stage (0: not held)."""
+        return 0.0 if self.holding_since is None else time - self.holding_since
+
+    def _cut(self, X: np.ndarray, margin: float | None, time: float | None,
+             period: float) -> tuple[np.ndarray, tuple[float, float] | None]:
         if margin is None:
             return X, None
         failing = np.zeros(len(X) - 1, dtype=bool)

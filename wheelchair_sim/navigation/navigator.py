@@ -139,8 +139,9 @@ class Navigator(DeliberativeLayer):
         Only the human drops it early: by slowing toward an obstacle on purpose
         (APPROACH_OBSTACLE), or by steering at ``override_turn`` or more for ``override_time``
         along a path that is free. It is laid afresh when the grid changes under it, when the
-        chair has strayed from it, or when it was only the first stretch of the way; all at
-        most once per ``replan_period`` s."""
+        chair has strayed from it, when the guard has held the chair on it for
+        ``held_replan`` s, or when it was only the first stretch of the way; all at most once
+        per ``replan_period`` s."""
         c = self.config
         detour = self.detour
         if detour is not None and isinstance(detour.path, SpotTurn):
@@ -167,6 +168,9 @@ class Navigator(DeliberativeLayer):
                 detour.confidence = max(detour.confidence, detour.way.confidence)
             strayed = float(np.min(np.hypot(*(detour.path.path.configurations(
                 np.array([progress]))[0, :2] - pose[:2])))) > c.stray_distance
+            # held by the guard where the plan, as the sequencer drives it from here, closes in:
+            # the way on from where the chair stands (a new plan starts at its pose)
+            strayed |= self.plan_guard.held_for(t) >= c.held_replan
             if t - self._last_plan >= c.replan_period and (strayed or detour.version != self.grid.version):
                 self._last_plan = t
                 if not strayed and (detour.way is None or self.wayfinder.still_clear(detour.way, progress)):
@@ -206,7 +210,8 @@ class Navigator(DeliberativeLayer):
             self.overrides += 1
             self._last_plan = t
             return
-        if turn.deviation(pose[0], pose[1]) > c.stray_distance and t - self._last_plan >= c.replan_period:
+        if ((turn.deviation(pose[0], pose[1]) > c.stray_distance or self.plan_guard.held_for(t) >= c.held_replan)
+                and t - self._last_plan >= c.replan_period):
             self._last_plan = t
             self._lay(t, pose)
 

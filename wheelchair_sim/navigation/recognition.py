@@ -98,6 +98,10 @@ class RecognitionConfig(StrictConfig):
     dock_radius: Positive = pydantic.Field(0.5, description="m, σ of the stop point's distance to a dock")
     turn_scale: Positive = pydantic.Field(0.1, description="rad/s of the human's turn worth one unit of side preference")
     room_scale: Positive = pydantic.Field(0.2, description="m of lateral room worth one unit of side preference")
+    keep_right: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.5, description="units of side preference to the right where nothing else tells the "
+                         "sides apart (keep right, as the paper's figures do): an obstacle dead "
+                         "ahead is not passed on the side a millimetre of drift picks")
     still_speed: Positive = pydantic.Field(0.05, description="m/s below which the demand says nothing")
     likelihood_floor: float = pydantic.Field(0.02, gt=0.0, lt=1.0, description="no maneuver is ever impossible")
     evidence_time: Positive = pydantic.Field(0.3, description="s of steady evidence that multiply the odds by L")
@@ -260,7 +264,8 @@ class ManeuverRecognizer:
         way_left, way_right = math.isfinite(z.room_left), math.isfinite(z.room_right)
         blocked = ahead * (0.0 if (way_left or way_right) else 1.0)
         room_left, room_right = (min(room, 3.0) for room in (z.room_left, z.room_right))
-        prefer_left = _sigmoid(z.turn_rate / c.turn_scale + (room_right - room_left) / c.room_scale)
+        prefer_left = _sigmoid(z.turn_rate / c.turn_scale + (room_right - room_left) / c.room_scale
+                               - c.keep_right)
         avoid = threat * (1.0 - purposeful) * (1.0 - door)
         raw = {
             Maneuver.FREE_DRIVE: (1.0 - threat) * (1.0 - purposeful) * (1.0 - door) * (1.0 - blocked),

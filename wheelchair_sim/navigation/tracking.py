@@ -31,7 +31,7 @@ Take ``V = (e_x² + e_y²)/2 + (1 − cos e_θ)/K_y ≥ 0``. Then
 So ``V`` never grows, and (Kanayama show, for ``v_r`` and ``ω_r`` bounded and ``v_r`` bounded
 away from zero) the error converges to zero. Linearised about zero error at constant ``v_r``,
 the lateral loop is ``ë_y + v_r K_θ ė_y + v_r² K_y e_y = 0``: critically damped when
-``K_θ = 2 √K_y``, which the defaults are. A reference at rest (``v_r = 0``) makes the lateral
+``K_θ = 2 √K_y``; the defaults are damped more (see :class:`TrackingGains`). A reference at rest (``v_r = 0``) makes the lateral
 and heading gains vanish; ``heading_gain_at_rest`` (1/s) then turns the chair towards the
 reference heading on the spot, so a plan that only turns is still followed.
 
@@ -49,13 +49,16 @@ from ..config import StrictConfig
 
 
 class TrackingGains(StrictConfig):
-    """Kanayama's gains. The defaults give the lateral loop a natural frequency of 2 rad/s at
-    1 m/s, critically damped: fast enough to hold a path to a centimetre, slow enough for the
-    drive profile's turn acceleration (3 rad/s²), which faster gains overshoot against."""
+    """Kanayama's gains. The defaults give the lateral loop a natural frequency of √2 rad/s
+    at 1 m/s and a damping ratio ``k_θ / 2√k_y`` of 1.4 (overdamped): fast enough to hold a
+    path to a few centimetres, slow enough for the drive profile's turn acceleration
+    (3 rad/s²). Twice ``k_y``, critically damped (2 rad/s), overshoots against it: off a path
+    by 0.15 m the law asks ±2.8 rad/s, the turn rate takes a second to reverse, and the chair
+    weaves ±1 rad about a straight plan (``docs/navigator.md``)."""
 
     k_x: pydantic.PositiveFloat = pydantic.Field(3.0, description="1/s, along-track")
-    k_y: pydantic.PositiveFloat = pydantic.Field(4.0, description="1/m², lateral")
-    k_theta: pydantic.PositiveFloat = pydantic.Field(4.0, description="1/m, heading (2√k_y: critical)")
+    k_y: pydantic.PositiveFloat = pydantic.Field(2.0, description="1/m², lateral")
+    k_theta: pydantic.PositiveFloat = pydantic.Field(3.4, description="1/m, heading (2√k_y: critical)")
     heading_gain_at_rest: pydantic.PositiveFloat = pydantic.Field(
         3.0, description="1/s, heading correction when the reference does not move")
 

@@ -50,6 +50,10 @@ class WayfindingConfig(StrictConfig):
         0.7, description="m: a shortcut keeps the plan's own gap to obstacles, up to this")
     prune_give: pydantic.confloat(ge=0.0) = pydantic.Field(
         0.05, description="m a shortcut may come closer than the plan did")
+    prune_share: pydantic.confloat(ge=0.0, lt=1.0) = pydantic.Field(
+        0.25, description="share of the plan's gap a spline that cannot follow the plan closer "
+                          "may give away where that is more than prune_give (a wide berth "
+                          "narrowed a little), never below the planner's margin")
     straighten: pydantic.confloat(ge=0.0) = pydantic.Field(
         0.04, description="m: where the plan drives straight in a narrow place, way-points that "
                           "stray no more than this from the line between their neighbours are "
@@ -93,6 +97,9 @@ class Way:
     complete: bool
     turn: SpotTurn | None = None
     turns_after: bool = False
+
+
+_FOLLOW_SPACING = 0.1  # m between the plan's poses a spline that must follow it goes through
 
 
 class Wayfinder:
@@ -181,25 +188,28 @@ class Wayfinder:
                                c.prune_clearance)
         kept = self._prune(poses, plan_gaps)
 
-        def checked(vertices):
+        def checked(vertices, share=0.0, densify=True):
             """The spline through ``vertices`` (densified), and the plan's poses it comes too
-            close to: as clear as the plan is nearby (less the give), never less than the margin."""
-            path = WaypointPath(self._densify(vertices), start_heading=float(poses[0, 2]))
+            close to: as clear as the plan is nearby, less the give or this ``share`` of the
+            plan's gap if more, never less than the margin."""
+            path = WaypointPath(self._densify(vertices) if densify else vertices, start_heading=float(poses[0, 2]))
             samples = path.path.configurations(np.arange(0.0, path.path.length, grid.resolution))
             nearest = np.argmin(np.hypot(samples[:, None, 0] - poses[None, :, 0],
                                          samples[:, None, 1] - poses[None, :, 1]), axis=1)
-            needed = np.maximum(plan_gaps[nearest] - c.prune_give, margin)
+            plan_gap = plan_gaps[nearest]
+            needed = np.maximum(plan_gap - np.maximum(c.prune_give, share * plan_gap), margin)
             gaps = footprint_gap(grid, samples, 0.0, self.footprint, needed=float(np.max(needed)))
             return path, nearest[gaps < needed]
 
+        share = 0.0
         for _ in range(30):
-            path, failing = checked(poses[kept, :2])
+            path, failing = checked(poses[kept, :2], share)
             if not failing.size:
                 # the way-points the check put in carry the search's centimetre wiggles, which
                 # the spline turns into heading swings: straightened where it still passes
                 straight = self._straightened(poses, kept, plan_gaps)
                 if len(straight) < len(kept):
-                    candidate, failing = checked(poses[straight, :2])
+                    candidate, failing = checked(poses[straight, :2], share)
                     if not failing.size:
                         path = candidate
                 near = footprint_gap(grid, path.samples, 0.0, self.footprint, needed=c.slow_near) < c.slow_near
@@ -208,8 +218,24 @@ class Wayfinder:
             # the plan's own poses where the spline strays too close become way-points
             fresh = sorted(set(failing.tolist()) - set(kept))
             if not fresh:
-                return None
+                if share > 0.0:
+                    break
+                # the spline cannot be pinned closer to the plan there (its way-points merge
+                # at the spacing): where the plan stays well clear, a share of its gap will do
+                share = self.config.prune_share
+                continue
             kept = sorted(set(kept) | set(fresh[::max(1, len(fresh) // 8)]))
+        # no spline through a few way-points passes (a tight S the search drove, a turn out of
+        # a corner): the spline through the plan's own poses, every _FOLLOW_SPACING, follows it
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(poses[:, :2], axis=0).T))])
+        marks = np.unique(np.searchsorted(arc, np.arange(0.0, arc[-1], _FOLLOW_SPACING)))
+        dense = np.append(marks[marks < len(poses) - 1], len(poses) - 1)
+        if len(dense) >= 2:
+            path, failing = checked(poses[dense, :2], c.prune_share, densify=False)
+            if not failing.size:
+                near = footprint_gap(grid, path.samples, 0.0, self.footprint, needed=c.slow_near) < c.slow_near
+                path.regulate(c.slow_radius, where=near)
+                return path
         return None
 
     def _straightened(self, poses: np.ndarray, kept: list[int], gaps: np.ndarray) -> list[int]:
