@@ -108,9 +108,9 @@ def test_figure_7_manual_the_chair_keeps_to_the_human_only_path_and_hits_the_obs
 
 
 def test_figure_10_one_stage_and_500_stages_drive_the_same_trajectory(runs):
-    # each chair keeps to the same detour within 5 cm (M = 1: 1.4 cm, M = 500: 3.9 cm) and stops
-    # at B; at equal times they are 5.4 cm apart at the most (the far bend of the detour, where
-    # the M = 500 chair cuts 3.9 cm inside and is 2 cm ahead): not 5 cm at equal times. The plans
+    # each chair keeps to the same detour within 5 cm (M = 1: 1.0 cm, M = 500: 4.1 cm) and stops
+    # at B; at equal times they are 5.6 cm apart at the most (the far bend of the detour, where
+    # the M = 500 chair cuts inside and is ahead): not 5 cm at equal times. The plans
     # agree (each within 1 cm of the detour); the chairs' gap is the execution layer's, a plan
     # that leads the chair by 4-9 cm (the human's speed caps the chair's, so the lead is never
     # made up) turns the tracker's heading term inside in a bend (docs/deliberative.md, "The
@@ -120,7 +120,7 @@ def test_figure_10_one_stage_and_500_stages_drive_the_same_trajectory(runs):
         assert np.hypot(*(truth(runs[run])[-1, 1:3] - B)) < 0.03
     assert np.max(between(runs["M=1"], runs["M=500"])) < 0.06
     # the deviation between the two trajectories, as the paper's Fig. 10 has it: each chair's
-    # samples to the other's path, 4.0 cm at the most
+    # samples to the other's path, 4.4 cm at the most
     one, many = truth(runs["M=1"])[:, 1:3], truth(runs["M=500"])[:, 1:3]
     assert max(np.max(to_path(one, many)), np.max(to_path(many, one))) < FIVE_CM
 
