@@ -101,3 +101,59 @@ def test_a_human_docking_at_the_table_is_left_to_dock_with_no_way_forced_on_him(
     report = measure(result)
     assert report.judgement.passed, [r.text for r in report.judgement.failed()]
     assert result.node("navigation").deliberative.plans == 0
+
+
+def test_a_human_who_steers_round_the_obstacle_himself_keeps_the_lead():
+    # the paper's obstacle, the human swerving round it in good time: his path is followed
+    # (within 0.3 m), no plan laid over his, though the curl of each turn he ends runs into it
+    result = run_scenario(load_scenario(config_path("acceptance/avoids_by_himself.yaml"), NAVIGATOR))
+    report = measure(result)
+    assert report.judgement.passed, [r.text for r in report.judgement.failed()]
+    assert result.node("navigation").deliberative.detours == []
+
+
+def _curling(obstacles, seconds):
+    """The navigator with the chair held at the origin, its human demanding 0.8 m/s and a
+    right turn of 0.2 rad/s for ``seconds``: when (s) it first laid a plan, None if never."""
+    dl = layer(ROOM + obstacles, (7.0, 0.0))
+    pose = np.zeros(3)
+    for k in range(int(round(seconds * 100)) + 1):
+        t = k * 0.01
+        dl.hear(t, 0.8, -0.2)
+        if k % 10 == 0:
+            dl.update(t, pose)
+            if dl.plans:
+                return t
+    return None
+
+
+def test_a_turning_human_whose_curl_runs_into_something_far_keeps_the_lead_a_while_then_not():
+    # his straight line is free, the curl of his turn meets a crate some 3 m on (3.5 s at his
+    # speed): he may end the turn, so he keeps the lead for curl_patience (0.6 s), then a plan
+    crate = [{"type": "box", "name": "crate", "x": 3.0, "y": -1.5, "size": [1.0, 1.0, 1.0]}]
+    laid = _curling(crate, 5.0)
+    free_line = _curling([], 5.0)
+    assert free_line is None  # nothing on his curl: never a plan
+    assert laid is not None
+    first_not_free = _not_free_from(crate)
+    assert laid >= first_not_free + DeliberativeConfig().curl_patience - 1e-9
+
+
+def test_a_turning_human_whose_curl_runs_into_something_near_gets_the_plan_at_once():
+    # the curl meets a post 1.2 m on (1.5 s at his speed): no patience
+    post = [{"type": "box", "name": "post", "x": 1.6, "y": -0.75, "size": [0.6, 0.6, 1.0]}]
+    laid = _curling(post, 5.0)
+    assert laid is not None and laid <= _not_free_from(post) + 1e-9
+
+
+def _not_free_from(obstacles):
+    """When (s) the curling human's path was first judged not free."""
+    dl = layer(ROOM + obstacles, (7.0, 0.0))
+    pose = np.zeros(3)
+    for k in range(501):
+        t = k * 0.01
+        dl.hear(t, 0.8, -0.2)
+        if k % 10 == 0 and dl.recognizer.intent(dl.config.line_window)[0] >= dl.config.recognition.still_speed:
+            if not dl.human_path_free(pose):
+                return t
+    raise AssertionError("the curl never ran into anything")

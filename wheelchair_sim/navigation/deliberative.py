@@ -198,6 +198,12 @@ class DeliberativeConfig(StrictConfig):
     authority_margin: pydantic.confloat(ge=0.0) = pydantic.Field(
         0.05, description="navigator: m the footprint keeps along the human's own path for him "
                           "to lead")
+    curl_patience: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.6, description="navigator: s the human keeps the lead on a turning line that is not "
+                         "free (its curl is a guess: a human ends his turn) before a plan takes over")
+    curl_urgent: pydantic.confloat(ge=0.0) = pydantic.Field(
+        2.0, description="navigator: s at his speed to the first pose of his turning line that is "
+                         "not free, below which the plan takes over at once")
     stray_distance: pydantic.PositiveFloat = pydantic.Field(
         0.5, description="navigator: m from its plan at which the chair is planned for afresh")
     held_replan: pydantic.PositiveFloat = pydantic.Field(

@@ -57,6 +57,9 @@ class Navigator(DeliberativeLayer):
         self._failed_for = None  # (where, grid version, destination) of the last plan that failed
         self._free = False  # the human's own path was free at the last update
         self._path_gap = math.inf  # m: the least footprint gap along it then
+        self._path_contact = math.inf  # s at his speed to its first pose short of the margin
+        self._curled = False  # whether that path turns (a curl, not a straight push)
+        self._not_free_since: float | None = None  # since when his path has not been free
         self._intended_at = -math.inf  # when the intent was last updated (s)
         super().__init__(world, chair, settings, level, route, goal, active)
         self.planner = HybridAStarPlanner(self.grid, self.footprint, c.planner, profile or DriveProfile())
@@ -182,7 +185,13 @@ class Navigator(DeliberativeLayer):
             return  # the way in to the goal is clear: what lies beyond the goal is not in the way
         if free:
             self.no_way = None
+            self._not_free_since = None
             return
+        if self._not_free_since is None:
+            self._not_free_since = t
+        if (self._curled and self._path_contact >= c.curl_urgent
+                and t - self._not_free_since < c.curl_patience - 1e-9):
+            return  # he is turning: his curl is a guess, and what it runs into is not near
         if t - self._last_plan >= c.replan_period and not self._same_as_failed(pose):
             self._last_plan = t
             self._lay(t, pose)
@@ -230,7 +239,7 @@ class Navigator(DeliberativeLayer):
         from the grid's obstacles along the human's line (``intent.line_length`` m; off the
         map: nothing known)."""
         c = self.config
-        self._path_gap = math.inf
+        self._path_gap, self._path_contact, self._curled = math.inf, math.inf, False
         v, omega = self.recognizer.intent(c.line_window)
         if v < c.recognition.still_speed:
             # standing, turning on the spot or reversing: the human's to lead (a plan drives
@@ -243,6 +252,10 @@ class Navigator(DeliberativeLayer):
             return True  # at a marked dock: the human docks, the guard keeps dock_margin
         gaps = footprint_gap(self.grid, path, math.inf, self.footprint, needed=c.guard_margin)
         self._path_gap = float(np.min(gaps))
+        short = np.flatnonzero(gaps < c.authority_margin)
+        if short.size:
+            self._path_contact = float(np.sum(np.hypot(*np.diff(path[:short[0] + 1, :2], axis=0).T))) / v
+        self._curled = omega != 0.0
         return self._path_gap >= c.authority_margin
 
     def _docking(self, path: np.ndarray) -> bool:
