@@ -75,6 +75,8 @@ def test_straight_driving_in_the_open_is_free_driving_with_high_confidence():
     (0.2, 0.0, Maneuver.AVOID_RIGHT),
     (0.0, 0.05, Maneuver.AVOID_LEFT),  # the room even: the human's slight turn (from 8 s) decides
     (0.0, -0.05, Maneuver.AVOID_RIGHT),
+    (0.0, 0.0, Maneuver.AVOID_RIGHT),  # nothing tells the sides apart: keep right
+    (-0.001, 0.0, Maneuver.AVOID_RIGHT),  # nor a millimetre more room on the left
 ])
 def test_driving_at_an_obstacle_at_speed_is_avoiding_it_on_the_side_with_room(obstacle_y, turn, side):
     world = box(12.0, obstacle_y, 0.3, 0.3)  # the paper's obstacle
