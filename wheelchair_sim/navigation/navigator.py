@@ -254,7 +254,8 @@ class Navigator(DeliberativeLayer):
         self._path_gap = float(np.min(gaps))
         short = np.flatnonzero(gaps < c.authority_margin)
         if short.size:
-            self._path_contact = float(np.sum(np.hypot(*np.diff(path[:short[0] + 1, :2], axis=0).T))) / v
+            # its poses are evenly spaced along its length
+            self._path_contact = c.intent.line_length * short[0] / (len(path) - 1) / v
         self._curled = omega != 0.0
         return self._path_gap >= c.authority_margin
 

@@ -212,9 +212,7 @@ class Wayfinder:
                     candidate, failing = checked(poses[straight, :2], share)
                     if not failing.size:
                         path = candidate
-                near = footprint_gap(grid, path.samples, 0.0, self.footprint, needed=c.slow_near) < c.slow_near
-                path.regulate(c.slow_radius, where=near)
-                return path
+                return self._regulated(path)
             # the plan's own poses where the spline strays too close become way-points
             fresh = sorted(set(failing.tolist()) - set(kept))
             if not fresh:
@@ -233,10 +231,15 @@ class Wayfinder:
         if len(dense) >= 2:
             path, failing = checked(poses[dense, :2], c.prune_share, densify=False)
             if not failing.size:
-                near = footprint_gap(grid, path.samples, 0.0, self.footprint, needed=c.slow_near) < c.slow_near
-                path.regulate(c.slow_radius, where=near)
-                return path
+                return self._regulated(path)
         return None
+
+    def _regulated(self, path: WaypointPath) -> WaypointPath:
+        """``path`` slowed in its bends where the footprint passes within ``slow_near``."""
+        c = self.config
+        near = footprint_gap(self.planner.grid, path.samples, 0.0, self.footprint, needed=c.slow_near) < c.slow_near
+        path.regulate(c.slow_radius, where=near)
+        return path
 
     def _straightened(self, poses: np.ndarray, kept: list[int], gaps: np.ndarray) -> list[int]:
         """``kept`` without the way-points in narrow places (the plan's footprint ``gaps`` below
