@@ -70,28 +70,69 @@ def drive(monitor: CollisionMonitor | None, pose, stick, seconds: float):
 
 def test_the_sweep_is_the_command_carried_out_then_the_stop():
     monitor = CollisionMonitor(hallway(), CHAIR, PROFILE)
-    poses = monitor.sweep((0.0, 0.0, 0.0), 1.0, 0.0)
+    # at speed, straight on: the command's reaction time, then the profile's S-curve stop
+    poses = monitor.sweep((0.0, 0.0, 0.0), 1.0, 0.0, current=(1.0, 0.0))
     expected = 1.0 * monitor.config.reaction_time + stopping_distance(1.0, PROFILE.deceleration, PROFILE.jerk)
-    assert poses[-1, 0] == pytest.approx(expected)
+    assert poses[-1, 0] == pytest.approx(expected, abs=0.01)
     assert np.allclose(poses[:, 1:], 0.0)
-    back = monitor.sweep((0.0, 0.0, 0.0), -0.5, 0.0)
+    assert np.all(np.diff(poses[:, 0]) > 0) and np.max(np.diff(poses[:, 0])) <= 0.04 + DT * 1.0 + 1e-9
+    # from rest the chair cannot be at the speed asked within its reaction time
+    assert monitor.sweep((0.0, 0.0, 0.0), 1.0, 0.0)[-1, 0] < 0.02  # 0.51 m at speed
+    back = monitor.sweep((0.0, 0.0, 0.0), -0.5, 0.0, current=(-0.5, 0.0))
     assert back[-1, 0] < 0 and np.all(np.diff(back[:, 0]) <= 0)
-    spin = monitor.sweep((1.0, 2.0, 0.5), 0.0, 1.0)
+    spin = monitor.sweep((1.0, 2.0, 0.5), 0.0, 1.0, current=(0.0, 1.0))
     assert np.allclose(spin[:, :2], [1.0, 2.0]) and spin[-1, 2] > 0.5
-    # an arc of one curvature: every pose at one distance from its centre of turn, its
-    # heading the tangent's
-    arc = monitor.sweep((0.0, 0.0, 0.0), 1.0, 1.0)
-    length = float(np.sum(np.hypot(*np.diff(arc[:, :2], axis=0).T)))
-    radius = length / arc[-1, 2]
-    assert np.allclose(np.hypot(arc[:, 0], arc[:, 1] - radius), radius, atol=1e-3)
-    tangent = np.arctan2(*np.diff(arc[:, :2], axis=0).T[::-1])
-    assert np.allclose(tangent, 0.5 * (arc[1:, 2] + arc[:-1, 2]), atol=1e-3)
+
+
+@pytest.mark.parametrize("current, asked", [
+    ((0.8, -1.1), (0.2, -5.7)),  # braking hard into a turn its rate cannot reach at once
+    ((0.8, 1.0), (0.8, -2.0)),  # turning one way, asked the other
+    ((1.0, 0.0), (-0.5, 0.0)),  # rolling on, asked to back
+    ((0.0, 0.0), (1.67, 2.0)),  # from rest, asked everything
+])
+def test_the_sweep_is_the_way_the_limiter_drives_the_chair(current, asked):
+    """Not an arc of the command's curvature: the speed and the turn rate each change only as
+    fast as the profile lets them, so the chair goes where a unicycle driven by that limiter
+    goes (the test's own integration, ten steps a period)."""
+    monitor = CollisionMonitor(hallway(half=6.0), CHAIR, PROFILE)
+    pose = (0.0, 0.0, 0.3)
+    swept = monitor.sweep(pose, *asked, current=current)
+    limiter = MotionLimiter.moving(PROFILE, *current)
+    x, y, theta = pose
+    path = [(x, y, theta)]
+    for k in range(400):
+        v, omega = limiter.step(*(asked if k < 10 else (0.0, 0.0)), DT)
+        for _ in range(10):
+            x += DT / 10 * v * math.cos(theta + DT / 20 * omega)
+            y += DT / 10 * v * math.sin(theta + DT / 20 * omega)
+            theta += DT / 10 * omega
+        path.append((x, y, theta))
+    path = np.array(path)
+    assert np.allclose(swept[-1], path[-1], atol=2e-3)
+    # every swept pose lies on the path
+    nearest = np.min(np.hypot(path[None, :, 0] - swept[:, None, 0], path[None, :, 1] - swept[:, None, 1]), axis=1)
+    assert np.max(nearest) < 0.01
 
 
 def test_a_stop_asked_still_sweeps_the_way_the_chair_rolls_on():
     monitor = CollisionMonitor(hallway(), CHAIR, PROFILE)
     poses = monitor.sweep((0.0, 0.0, 0.0), 0.0, 0.0, current=(1.2, 0.0))
-    assert poses[-1, 0] == pytest.approx(stopping_distance(1.2, PROFILE.deceleration, PROFILE.jerk))
+    # the limiter's own S-curve, within a step or two of the formula's
+    assert poses[-1, 0] == pytest.approx(stopping_distance(1.2, PROFILE.deceleration, PROFILE.jerk), abs=0.02)
+
+
+def test_the_sweep_starts_from_the_limiter_as_it_is_and_leaves_it_so():
+    """Handed the execution layer's limiter, the sweep goes on from its state, rates included
+    (a chair speeding up goes on speeding up a while), and leaves that limiter untouched."""
+    monitor = CollisionMonitor(hallway(half=6.0), CHAIR, PROFILE)
+    limiter = MotionLimiter(PROFILE)
+    for _ in range(30):
+        limiter.step(1.67, 0.0, DT)
+    state = limiter.velocity
+    from_limiter = monitor.sweep((0.0, 0.0, 0.0), 0.0, 0.0, current=limiter)
+    from_speed = monitor.sweep((0.0, 0.0, 0.0), 0.0, 0.0, current=state)
+    assert limiter.velocity == state
+    assert from_limiter[-1, 0] > from_speed[-1, 0] + 0.005
 
 
 def test_open_floor_passes_every_command_untouched():

@@ -140,6 +140,21 @@ class MotionLimiter:
         self._omega = _Channel(p.turn_acceleration, p.turn_acceleration, p.turn_jerk,
                                -p.max_turn_rate, p.max_turn_rate)
 
+    @classmethod
+    def moving(cls, profile: DriveProfile, v: float, omega: float) -> "MotionLimiter":
+        """A limiter at ``(v, ω)`` (m/s, rad/s, within the profile's maxima) and changing neither."""
+        limiter = cls(profile)
+        limiter._v.value = min(limiter._v.high, max(limiter._v.low, v))
+        limiter._omega.value = min(limiter._omega.high, max(limiter._omega.low, omega))
+        return limiter
+
+    def copy(self) -> "MotionLimiter":
+        """A limiter in this one's state (values and their rates) that goes on by itself."""
+        twin = MotionLimiter(self.profile)
+        for mine, its in ((self._v, twin._v), (self._omega, twin._omega)):
+            its.value, its.rate = mine.value, mine.rate
+        return twin
+
     @property
     def velocity(self) -> tuple[float, float]:
         """What the chair is being asked for now: (m/s, rad/s)."""

@@ -2,8 +2,9 @@
 
 After Nav2's collision monitor (``nav2_collision_monitor``, its *approach* model): whatever the
 layers above planned, every execution step the command ``(v, ω)`` that is about to go to the
-wheels is projected forward (the chair carries it out for ``reaction_time``, then brakes to
-rest within the drive profile) and the footprint rectangle swept along that motion is checked
+wheels is projected forward (the drive profile's limiter, stepped ahead from its state,
+carries it out for ``reaction_time``, then brings it to rest) and the footprint rectangle
+swept along that motion is checked
 against the grid's obstacles. A command whose sweep keeps ``stop_margin`` passes, scaled down
 to ``slowdown_ratio`` where the sweep comes within ``slowdown_margin``. One that does not is
 slowed with its turn kept (a chair that faces a wall may turn away at once), then scaled down
@@ -26,7 +27,7 @@ import numpy as np
 import pydantic
 
 from ..config import StrictConfig
-from ..drive.profile import DriveProfile
+from ..drive.profile import DriveProfile, MotionLimiter
 from ..plant.chair import DriveGeometry
 from .occupancy import OccupancyGrid
 from .planner import footprint_outline
@@ -89,45 +90,48 @@ class CollisionMonitor:
     """Vets commands for ``chair`` on ``grid`` within ``profile`` (see the module)."""
 
     def __init__(self, grid: OccupancyGrid, chair: DriveGeometry, profile: DriveProfile,
-                 config: MonitorConfig | None = None) -> None:
+                 config: MonitorConfig | None = None, period: float = 0.01) -> None:
         self.grid, self.chair, self.profile = grid, chair, profile
         self.config = c = config or MonitorConfig()
+        self.period = period  # s between the execution layer's commands (the limiter's step)
+        self._hold = max(1, int(round(c.reaction_time / period)))
+        # the most steps any stop within the profile takes, from top speed and turn rate
+        rest = max(profile.max_forward_speed / profile.deceleration + profile.deceleration / profile.jerk,
+                   profile.max_turn_rate / profile.turn_acceleration
+                   + profile.turn_acceleration / profile.turn_jerk)
+        self._brake_steps = int(math.ceil(2.0 * rest / period)) + 10
         self._outline = footprint_outline(chair, c.outline_spacing)
         self._reach = chair.circumscribed_radius
         self.counts = {action: 0 for action in Action}  # commands by what was done to them
 
-    def sweep(self, pose, v: float, omega: float, current: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    def sweep(self, pose, v: float, omega: float,
+              current: "MotionLimiter | tuple[float, float]" = (0.0, 0.0)) -> np.ndarray:
         """The poses ``[x, y, θ]`` (m, rad; world frame) the chair at ``pose`` passes through if
-        it carries out ``(v, ω)`` for ``reaction_time`` and then brakes to rest, starting from
-        the ``current`` velocity (m/s, rad/s): it cannot stop in less than its present speed
-        allows. An arc of the command's curvature, long enough for both channels."""
-        p, c = self.profile, self.config
-        v0, omega0 = current
-        # the channel's speed while it brakes: no less than what it has now, in the command's sense
-        brake_v = max(abs(v), abs(v0) if v0 * v >= 0.0 else 0.0)
-        brake_omega = max(abs(omega), abs(omega0) if omega0 * omega >= 0.0 else 0.0)
-        length = abs(v) * c.reaction_time + stopping_distance(brake_v, p.deceleration, p.jerk)
-        turn = abs(omega) * c.reaction_time + stopping_distance(brake_omega, p.turn_acceleration, p.turn_jerk)
-        if v == 0.0 and v0 != 0.0:  # a stop asked: the chair still rolls on in its own sense
-            length = stopping_distance(abs(v0), p.deceleration, p.jerk)
-        if omega == 0.0 and omega0 != 0.0:
-            turn = stopping_distance(abs(omega0), p.turn_acceleration, p.turn_jerk)
-        sense_v = math.copysign(1.0, v if v != 0.0 else v0)
-        sense_omega = math.copysign(1.0, omega if omega != 0.0 else omega0)
-        count = max(2, int(math.ceil(max(length, turn * self._reach) / _STEP)) + 1)
-        u = np.linspace(0.0, 1.0, count)
+        the drive profile's limiter, from ``current``, follows ``(v, ω)`` for ``reaction_time``
+        and then brings it to rest (jerk-limited, as a stop asked of it does): the limiter's
+        own steps, every ``period``, so the chair's speed and turn rate change only as fast as
+        they can. ``current``: the execution layer's limiter (copied, its state untouched), or
+        velocities ``(v, ω)`` (m/s, rad/s) that are not changing. Poses ``_STEP`` apart (arc,
+        and turn at the footprint's reach), the first and last kept."""
+        limiter = (current.copy() if isinstance(current, MotionLimiter)
+                   else MotionLimiter.moving(self.profile, *current))
+        dt = self.period
+        velocities = [limiter.step(v, omega, dt) for _ in range(self._hold)]
+        for _ in range(self._brake_steps):
+            if limiter.stopped:
+                break
+            velocities.append(limiter.step(0.0, 0.0, dt))
+        rates = np.asarray(velocities, dtype=float).reshape(-1, 2) * dt  # m, rad per step
         x0, y0, theta0 = (float(value) for value in pose)
-        s = u * length * sense_v  # m along the arc (negative: reversing)
-        dtheta = u * turn * sense_omega
-        # the arc of curvature κ = Δθ/L: x = sin(κs)/κ, y = (1 − cos(κs))/κ in the start's frame
-        kappa_s = dtheta
-        with np.errstate(invalid="ignore", divide="ignore"):
-            straight = np.abs(kappa_s) < 1e-9
-            ratio = np.where(straight, 1.0, np.sin(kappa_s) / np.where(straight, 1.0, kappa_s))
-            bend = np.where(straight, 0.0, (1.0 - np.cos(kappa_s)) / np.where(straight, 1.0, kappa_s))
-        ahead, aside = s * ratio, s * bend
-        c0, s0 = math.cos(theta0), math.sin(theta0)
-        return np.column_stack([x0 + c0 * ahead - s0 * aside, y0 + s0 * ahead + c0 * aside, theta0 + dtheta])
+        theta = theta0 + np.concatenate(([0.0], np.cumsum(rates[:, 1])))
+        middle = 0.5 * (theta[1:] + theta[:-1])  # each step an arc: its chord at the mean heading
+        x = x0 + np.concatenate(([0.0], np.cumsum(rates[:, 0] * np.cos(middle))))
+        y = y0 + np.concatenate(([0.0], np.cumsum(rates[:, 0] * np.sin(middle))))
+        travel = np.concatenate(([0.0], np.cumsum(np.abs(rates[:, 0]) + self._reach * np.abs(rates[:, 1]))))
+        keep = np.flatnonzero(np.diff(np.floor(travel / _STEP), prepend=-1.0) > 0)
+        if keep[-1] != len(travel) - 1:
+            keep = np.append(keep, len(travel) - 1)
+        return np.column_stack([x[keep], y[keep], theta[keep]])
 
     def clearance(self, poses) -> np.ndarray:
         """The footprint outline's least gap (m) to the grid's obstacles at each pose, below 0
@@ -140,18 +144,23 @@ class CollisionMonitor:
         y = poses[:, 1:2] + s * outline[None, :, 0] + c * outline[None, :, 1]
         return np.min(self.grid.signed_clearance(x, y, math.inf), axis=1)
 
-    def check(self, pose, v: float, omega: float, current: tuple[float, float] = (0.0, 0.0)) -> Verdict:
-        """The command ``(v, ω)`` (m/s, rad/s) for the chair at ``pose`` ``[x, y, θ]`` moving
-        at ``current``, as it may go to the wheels (see the module)."""
+    def check(self, pose, v: float, omega: float,
+              current: "MotionLimiter | tuple[float, float]" = (0.0, 0.0)) -> Verdict:
+        """The command ``(v, ω)`` (m/s, rad/s) for the chair at ``pose`` ``[x, y, θ]`` whose
+        limiter is ``current`` (or which moves at ``current`` velocities, see :meth:`sweep`),
+        as it may go to the wheels (see the module)."""
         c = self.config
-        if not all(math.isfinite(float(value)) for value in (*pose[:3], v, omega, *current)):
+        v0, omega0 = current.velocity if isinstance(current, MotionLimiter) else current
+        if not all(math.isfinite(float(value)) for value in (*pose[:3], v, omega, v0, omega0)):
             return self._count(Verdict(0.0, 0.0, Action.STOP, math.nan))  # never moves on a NaN
-        if v == 0.0 and omega == 0.0 and current == (0.0, 0.0):
+        if v == 0.0 and omega == 0.0 and v0 == 0.0 and omega0 == 0.0:
             return self._count(Verdict(0.0, 0.0, Action.PASS, math.inf))
         x, y = float(pose[0]), float(pose[1])
         p = self.profile
-        reach = (max(abs(v), abs(current[0])) * c.reaction_time
-                 + stopping_distance(max(abs(v), abs(current[0])), p.deceleration, p.jerk))
+        # no faster than the command or the speed now, and what a rising speed overshoots
+        # while its acceleration is brought to zero within the jerk limit
+        fastest = max(abs(v), abs(v0) + p.acceleration ** 2 / (2 * p.jerk))
+        reach = fastest * c.reaction_time + stopping_distance(fastest, p.deceleration, p.jerk)
         room = float(self.grid.clearance(x, y, math.inf))
         if room >= reach + self._reach + c.slowdown_margin:
             return self._count(Verdict(v, omega, Action.PASS, room - self._reach))  # nothing near
@@ -173,12 +182,8 @@ class CollisionMonitor:
                 return self._count(Verdict(v * share_v, omega * share_omega, Action.LIMIT, asked))
         return self._count(Verdict(0.0, 0.0, Action.STOP, asked))
 
-    def _gap(self, pose, v: float, omega: float, current: tuple[float, float]) -> float:
-        gap = float(np.min(self.clearance(self.sweep(pose, v, omega, current))))
-        if v * current[0] < 0.0 or omega * current[1] < 0.0:
-            # a reversal: the chair rolls on the way it goes before it turns back
-            gap = min(gap, float(np.min(self.clearance(self.sweep(pose, 0.0, 0.0, current)))))
-        return gap
+    def _gap(self, pose, v: float, omega: float, current) -> float:
+        return float(np.min(self.clearance(self.sweep(pose, v, omega, current))))
 
     def _count(self, verdict: Verdict) -> Verdict:
         self.counts[verdict.action] += 1

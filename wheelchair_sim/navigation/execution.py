@@ -110,7 +110,7 @@ class ExecutionLayer:
         if self.plan.halt is not None and v > 0.0:
             v = min(v, self._braking_speed(pose, self.plan.halt))
         if self.monitor is not None:
-            self.verdict = verdict = self.monitor.check(pose, v, omega, self.limiter.velocity)
+            self.verdict = verdict = self.monitor.check(pose, v, omega, self.limiter)
             if verdict.action is Action.STOP:
                 return self._wheels(*self.limiter.stop(self.period))
             v, omega = verdict.v, verdict.omega

@@ -67,7 +67,8 @@ class NavigationNode(Perception, Watchdogs, Node):
         self._reported_maneuver = None
         monitor = None
         if self.deliberative.active and c.collision_monitor.enabled:
-            monitor = CollisionMonitor(self.deliberative.grid, context.chair, c.profile, c.collision_monitor)
+            monitor = CollisionMonitor(self.deliberative.grid, context.chair, c.profile, c.collision_monitor,
+                                       self.period)
         self.execution = ExecutionLayer(c.profile, context.chair, c.tracking, self.period, monitor)
         self.poses = PosePairing()
         self.pose_count = 0
