@@ -206,6 +206,38 @@ def test_bad_starts_and_inputs_are_outcomes():
         HybridAStarPlanner(grid, config={"margin": 0.4, "preferred_clearance": 0.3})
 
 
+@pytest.mark.parametrize("gap, heading", [(0.015, -0.5), (0.01, 0.3), (0.02, -0.2)])
+def test_a_start_nearer_than_the_margin_is_planned_out_never_closer(gap, heading):
+    """The chair pushed or rolled within the margin of a wall (it happens in a tight turn):
+    the way out may keep less than the margin where it starts, never less than the start
+    does, and keeps the margin once out."""
+    obstacles = corridor("hall", (-1.0, 0.0), (7.0, 0.0), 2.0)
+    world, _, planner, _ = plan_in(obstacles, [1.0, 0.0, 0.0], [6.0, 0.0])
+    start = [1.0, 0.0, heading]
+    # slid toward the left wall until the footprint is `gap` from it on the planner's grid
+    low, high = 0.0, 1.0
+    for _ in range(60):
+        start[1] = (low + high) / 2
+        low, high = (start[1], high) if planner.gaps([start])[0] > gap else (low, start[1])
+    start_gap = float(planner.gaps([start])[0])
+    assert start_gap < MARGIN
+    result = planner.plan(start, [6.0, 0.0])
+    assert result.found, result.message
+    gaps = planner.gaps(result.poses)
+    assert np.min(gaps) >= start_gap - 0.002 - 1e-9  # never closer than the start, but the give
+    assert result.clearance <= np.min(gaps) + 1e-9
+    out = np.flatnonzero(gaps >= MARGIN)[0]
+    assert np.all(gaps[out:] >= MARGIN - 1e-9)  # once out, the margin
+    assert np.min([exact_gap(world, pose) for pose in result.poses]) >= np.min(gaps) - 1e-9  # the grid errs safe
+    # stood within a few millimetres, nothing plans it out: a clear message
+    low, high = 0.0, 1.0
+    for _ in range(60):
+        start[1] = (low + high) / 2
+        low, high = (start[1], high) if planner.gaps([start])[0] > 0.002 else (low, start[1])
+    blocked = planner.plan(start, [6.0, 0.0])
+    assert blocked.outcome is Outcome.START_BLOCKED and "must stand" in blocked.message, blocked.outcome
+
+
 def test_same_input_same_output():
     obstacles = hallway_door(0.9, 0.4)
     _, _, planner, first = plan_in(obstacles, [0.0, 0.3, 0.2], [6.0, -0.3])

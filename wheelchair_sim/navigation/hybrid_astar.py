@@ -49,6 +49,8 @@ _SHOT_DETOUR = 1.1  # far shots only where the Dijkstra cost is within this of a
 _SMOOTH_SPACING = 0.2  # m between the smoother's control points
 _SMOOTH_BEND = 0.25  # the smoother's step on its smoothness term (of the discrete Laplacian)
 _SMOOTH_RAMP = 4  # control points over which the smoother's displacement fades in and out
+_START_FLOOR = 0.004  # m: a start's footprint nearer an obstacle than this is not planned from
+_FLOOR_GIVE = 0.002  # m a way out of a tight start may come closer than the start (the sweep's step)
 _SMOOTH_PUSH = 0.3  # the smoother's first step on its clearance term (m per m of deficit)
 
 
@@ -392,7 +394,10 @@ class HybridAStarPlanner:
         problem = self._check_ends(start, goal, heading)
         if problem is not None:
             return problem
-        return self._search(start, goal, heading)
+        # a start nearer than the margin (the chair pushed or rolled close) is planned out: the
+        # way may keep less than the margin where it starts, never less than the start does
+        floor = min(self.config.margin, float(self.gaps(start[None, :])[0]) - _FLOOR_GIVE)
+        return self._search(start, goal, heading, floor)
 
     def _check_ends(self, start: np.ndarray, goal: np.ndarray, heading: float | None) -> SE2Plan | None:
         grid, cfg = self.grid, self.config
@@ -400,9 +405,10 @@ class HybridAStarPlanner:
         if not grid.contains(start[0], start[1]):
             return SE2Plan(Outcome.START_BLOCKED, f"start {where} is off the map")
         gap = float(self.gaps(start[None, :])[0])
-        if gap < cfg.margin:
+        if gap < _START_FLOOR:
             how = (f"overlaps an obstacle by {-gap:.2f} m" if gap <= 0 else
-                   f"is {gap:.3f} m from an obstacle; the plan keeps {cfg.margin:.3f} m")
+                   f"is {gap:.3f} m from an obstacle (it must stand {_START_FLOOR:.3f} m clear to "
+                   "be planned out)")
             return SE2Plan(Outcome.START_BLOCKED, f"start {where} heading "
                                                   f"{math.degrees(start[2]):.0f}°: the footprint {how}")
         at = f"({goal[0]:.2f}, {goal[1]:.2f})"
@@ -452,7 +458,12 @@ class HybridAStarPlanner:
         end = "goal" if goal_size <= start_size else "start"
         return f"no path: the {end} is walled in (no passage the chair's width fits joins them)"
 
-    def _search(self, start: np.ndarray, goal: np.ndarray, heading: float | None) -> SE2Plan:
+    def _search(self, start: np.ndarray, goal: np.ndarray, heading: float | None,
+                start_floor: float) -> SE2Plan:
+        """The search from ``start``, whose footprint may keep ``start_floor`` m (below the
+        margin only where the start stands nearer than that): a primitive must keep its
+        node's floor, and a node's floor rises with the least gap of the way to it, up to
+        the margin, so the way out of a tight start never closes in on anything."""
         cfg, grid = self.config, self.grid
         prims = self._primitives
         bins, cell = cfg.heading_bins, cfg.search_cell
@@ -478,8 +489,10 @@ class HybridAStarPlanner:
                 return False
             return heading is None or abs(wrap(theta - heading)) <= cfg.goal_heading_tolerance
 
-        # Nodes: pose, cost so far, parent, primitive, last travel direction (+1/−1, 0: none yet).
+        # Nodes: pose, cost so far, parent, primitive, last travel direction (+1/−1, 0: none yet),
+        # the least gap their primitives must keep.
         poses = [start.copy()]
+        floors = [start_floor]
         g_cost = [0.0]
         parent = [-1]
         via = [-1]
@@ -516,36 +529,39 @@ class HybridAStarPlanner:
                 sequence += 1
                 f = g + heuristic(ex[m], ey[m], et[m], float(h_obstacle[m]))
                 # Unchecked: the footprint is checked when it comes off the heap (lazily).
-                heapq.heappush(frontier, (f, sequence, False, node, m, g, k, ex[m], ey[m], et[m]))
+                heapq.heappush(frontier, (f, sequence, None, node, m, g, k, ex[m], ey[m], et[m]))
 
         if end_node < 0:
-            shot = self._try_shots(start, goal, heading, 0)
+            shot = self._try_shots(start, goal, heading, 0) if start_floor >= cfg.margin else None
             if shot is not None:
                 shot_found, end_node = shot, 0
             else:
                 expand(0)
         while end_node < 0 and frontier:
-            f, _, checked, node, m, g, k, x, y, theta = heapq.heappop(frontier)
+            f, _, least, node, m, g, k, x, y, theta = heapq.heappop(frontier)
             if k in closed:
                 continue
-            if not checked:
+            if least is None:
                 primitive = prims[m]
                 px, py, pt = poses[node]
                 c, s = math.cos(pt), math.sin(pt)
                 local = primitive.samples
                 world = np.column_stack([px + c * local[:, 0] - s * local[:, 1],
                                          py + s * local[:, 0] + c * local[:, 1], pt + local[:, 2]])
-                gaps = self.gaps(world, cfg.margin, cfg.margin)
-                if np.min(gaps) < cfg.margin:
+                need = floors[node]
+                gaps = self.gaps(world, cfg.margin, need)
+                least = float(np.min(gaps))
+                if least < need:
                     continue
                 soft = self._soft(gaps)
                 if soft > 0.0:
                     extra = primitive.cost * cfg.clearance_weight * soft
                     sequence += 1
-                    heapq.heappush(frontier, (f + extra, sequence, True, node, m, g + extra, k, x, y, theta))
+                    heapq.heappush(frontier, (f + extra, sequence, least, node, m, g + extra, k, x, y, theta))
                     continue
             # A node: closed, and grown.
             closed.add(k)
+            floors.append(min(cfg.margin, max(floors[node], least)))
             poses.append(np.array([x, y, theta]))
             g_cost.append(g)
             parent.append(node)
@@ -558,7 +574,9 @@ class HybridAStarPlanner:
                 end_node = here
                 break
             distance = math.hypot(goal[0] - x, goal[1] - y)
-            if distance < _NEAR_GOAL or (expansions % cfg.analytic_interval == 0 and float(
+            if floors[here] < cfg.margin:
+                pass  # still on the way out of a tight start: shots keep the margin
+            elif distance < _NEAR_GOAL or (expansions % cfg.analytic_interval == 0 and float(
                     self._h_obstacle(np.array([x]), np.array([y]), np.array([theta]))[0])
                     <= _SHOT_DETOUR * (1.0 + cfg.clearance_weight) * distance):
                 # (Far off, a shot is tried only where the 2D way round is about straight.)

@@ -134,7 +134,7 @@ class Wayfinder:
         s = np.arange(progress, path.length, self.planner.grid.resolution)
         if s.size == 0:
             return True
-        margin = self.planner.config.margin
+        margin = min(self.planner.config.margin, way.clearance)  # a way out of a tight start keeps less
         gaps = footprint_gap(self.planner.grid, path.configurations(s), 0.0, self.footprint, needed=margin)
         return bool(np.min(gaps) >= margin)
 
@@ -197,7 +197,9 @@ class Wayfinder:
             nearest = np.argmin(np.hypot(samples[:, None, 0] - poses[None, :, 0],
                                          samples[:, None, 1] - poses[None, :, 1]), axis=1)
             plan_gap = plan_gaps[nearest]
-            needed = np.maximum(plan_gap - np.maximum(c.prune_give, share * plan_gap), margin)
+            # (where the plan keeps less than the margin, on its way out of a tight start, as
+            # much as it keeps)
+            needed = np.maximum(plan_gap - np.maximum(c.prune_give, share * plan_gap), np.minimum(margin, plan_gap))
             gaps = footprint_gap(grid, samples, 0.0, self.footprint, needed=float(np.max(needed)))
             return path, nearest[gaps < needed]
 
