@@ -83,6 +83,45 @@ def test_a_destination_only_reachable_backwards_is_refused_not_driven():
     assert way is None and failures and ("backwards" in failures[0] or "no path" in failures[0].lower())
 
 
+@pytest.mark.parametrize("x_wall, goal_x, turns_at", [
+    (1.5, -0.5, 0.3),  # room to roll on: the turn where it stands, braked
+    (1.15, 0.5, 0.0),  # the roll would run it into the wall: the turn where it is
+])
+def test_a_rolling_chair_turns_on_the_spot_where_it_can_stand_not_where_it_was(x_wall, goal_x, turns_at):
+    """A plan that starts by turning on the spot, laid for a chair rolling on, turns where the
+    chair can stand (its stopping distance on), which it has not yet passed; where the roll
+    there is not clear, where it is."""
+    dl = layer(ROOM + [wall("ahead", [x_wall, -3], [x_wall, 3])], (goal_x, 2.4))
+    goal = next(d for d in dl.intent.fixed if d.kind == "goal")
+    intent = Intent(goal, 1.0, ((goal, 1.0),))
+    standing, _ = dl.wayfinder.lay(np.zeros(3), intent)
+    rolling, _ = dl.wayfinder.lay(np.zeros(3), intent, rolling=0.3)
+    assert standing.turn is not None and np.allclose(standing.turn.centre, [0.0, 0.0])
+    assert rolling.turn is not None and np.allclose(rolling.turn.centre, [turns_at, 0.0], atol=1e-9)
+    assert rolling.turn.heading == pytest.approx(standing.turn.heading, abs=0.1)
+
+
+def test_a_spline_that_must_follow_the_plan_at_a_tight_spot_follows_it_only_there():
+    """The plan up a 1.4 m corridor to a crate leaving 0.95 m ends its first stretch in a
+    tight spot (on the coarser lattice of two arcs a side it backs there): the spline follows
+    the plan's own poses there, and the pruned way-points along the corridor before it, not
+    the search's centimetre wiggles all the way (heading swings the chair weaves on)."""
+    from wheelchair_sim.navigation.hybrid_astar import HybridAStarConfig
+    corridor = [wall("left", [-1, 0.75], [14, 0.75]), wall("right", [-1, -0.75], [14, -0.75]),
+                {"type": "box", "name": "crate", "x": 7.0, "y": -0.475, "size": [0.6, 0.45, 0.8]}]
+    settings = DeliberativeConfig(navigator=True, planner=HybridAStarConfig(
+        preferred_clearance=0.9, max_expansions=4000, arcs_per_side=2))
+    dl = Navigator(World.model_validate({"obstacles": corridor}), CHAIR, settings, goal=(12.0, 0.0))
+    goal = next(d for d in dl.intent.fixed if d.kind == "goal")
+    way, failures = dl.wayfinder.lay(np.array([1.87, 0.0, 0.0]), Intent(goal, 1.0, ((goal, 1.0),)))
+    assert way is not None, failures
+    search = way.poses[(way.poses[:, 0] > 2.5) & (way.poses[:, 0] < 4.5)]
+    assert np.ptp(search[:, 2]) > 0.1  # the search wiggles there
+    samples = way.path.samples
+    corridor_part = samples[(samples[:, 0] > 2.5) & (samples[:, 0] < 4.5)]
+    assert len(corridor_part) and np.ptp(corridor_part[:, 2]) < 0.03  # the spline does not
+
+
 def test_bad_input_to_the_planner_is_an_outcome_not_an_exception():
     dl = layer(ROOM, (6.0, 0.0))
     plan = dl.planner.plan(np.array([math.nan, 0.0, 0.0]), np.array([6.0, 0.0]))

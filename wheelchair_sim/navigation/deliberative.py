@@ -282,6 +282,7 @@ class DeliberativeLayer:
                  goal: Point | None = None, active: bool = True) -> None:
         self.config = c = settings
         self.chair, self.route, self.level, self.active = chair, route, level, active
+        self.velocity = (0.0, 0.0)  # m/s, rad/s: what the wheels were asked at the last update
         self.inflation = inflation_for(chair, c.margin, c.discs)
         covering = [goal] if goal is not None else []
         if route is not None:
@@ -400,11 +401,14 @@ class DeliberativeLayer:
 
     # --- the decision -------------------------------------------------------------------
 
-    def update(self, t: float, pose) -> Decision:
-        """The decision at time ``t`` (s) for the chair at ``pose`` ``[x, y, θ]`` (m, rad)."""
+    def update(self, t: float, pose, velocity: tuple[float, float] = (0.0, 0.0)) -> Decision:
+        """The decision at time ``t`` (s) for the chair at ``pose`` ``[x, y, θ]`` (m, rad),
+        moving at ``velocity`` ``(v, ω)`` (m/s, rad/s: what its wheels are being asked)."""
         pose = np.asarray(pose, dtype=float)
         if not np.all(np.isfinite(pose)) or pose.shape != (3,):
             raise ConfigError(f"pose must be three finite numbers, got {pose!r}")
+        v, omega = (float(value) for value in velocity)
+        self.velocity = (v, omega) if math.isfinite(v) and math.isfinite(omega) else (0.0, 0.0)
         if not self._heard:
             return self.decision
         recognition = self._recognise(t, pose)

@@ -32,6 +32,7 @@ import numpy as np
 from scipy import ndimage
 
 from ..drive.profile import DriveProfile
+from .collision_monitor import stopping_distance
 from ..plant.chair import DriveGeometry
 from ..plant.world import Doorway, World
 from .deliberative import DeliberativeConfig, DeliberativeLayer, Detour, Point
@@ -62,7 +63,8 @@ class Navigator(DeliberativeLayer):
         self._not_free_since: float | None = None  # since when his path has not been free
         self._intended_at = -math.inf  # when the intent was last updated (s)
         super().__init__(world, chair, settings, level, route, goal, active)
-        self.planner = HybridAStarPlanner(self.grid, self.footprint, c.planner, profile or DriveProfile())
+        self.profile = profile or DriveProfile()
+        self.planner = HybridAStarPlanner(self.grid, self.footprint, c.planner, self.profile)
         route_end = tuple(route.path.waypoints[-1]) if route is not None else None
         self.intent = IntentEstimator(self.grid, chair, c.intent,
                                       fixed_destinations(goal, route_end, world.targets, c.intent))
@@ -200,9 +202,12 @@ class Navigator(DeliberativeLayer):
         """The turn on the spot before a way's path: done, the path leads; the human steering
         along a free path drops it, as a path; the chair pushed off its centre lays afresh."""
         c, turn = self.config, detour.path
-        if turn.deviation(pose[0], pose[1]) > 0.01 and self._spot_clear(pose, turn):
-            # the chair stands off the turn's centre (it rolled on, or was held short): where it
-            # is does as well, the turn from there keeping the planner's margin
+        ahead = ((turn.centre[0] - pose[0]) * math.cos(pose[2]) + (turn.centre[1] - pose[1]) * math.sin(pose[2])
+                 > 0.01 and self.velocity[0] > c.recognition.still_speed)
+        if turn.deviation(pose[0], pose[1]) > 0.01 and not ahead and self._spot_clear(pose, turn):
+            # the chair stands off the turn's centre (it rolled on, or was held short; a centre
+            # ahead of a rolling chair is where it stands, braked): where it is does as well,
+            # the turn from there keeping the planner's margin
             turn = detour.path = SpotTurn(pose[:2], turn.heading, turn.rate, turn.full_pace, turn.tolerance)
         if turn.done(pose[2]):
             start = detour.way.path.path.configurations(np.array([0.0]))[0]
@@ -279,15 +284,21 @@ class Navigator(DeliberativeLayer):
         return math.hypot(dx, dy) <= self.config.intent.line_length and bearing <= math.pi / 3
 
     def _lay(self, t: float, pose: np.ndarray) -> None:
-        """Lay the plan to the intended destination (or the next that a plan reaches)."""
-        way, failures = self.wayfinder.lay(pose, self.intent.intent)
+        """Lay the plan to the intended destination (or the next that a plan reaches): from a
+        chair rolling forward, a way that drives on as far as it takes to stop before it
+        turns on the spot or backs (a spot turn laid behind a rolling chair is one it has
+        passed when it stands)."""
+        v = self.velocity[0]
+        p = self.profile
+        rolling = stopping_distance(v, p.deceleration, p.jerk) if v > self.config.recognition.still_speed else 0.0
+        way, failures = self.wayfinder.lay(pose, self.intent.intent, rolling)
         self.plans += 1
         for message in failures:
             self._failed(t, message)
         if way is None:
             self.detour = None
             self.no_way = "; ".join(failures) or "no way"
-            self._failed_for = (pose[:2].copy(), self.grid.version, self._intended())
+            self._failed_for = (pose[:2].copy(), self.grid.version, self._intended(), rolling > 0.0)
             return
         self.no_way, self._failed_for = None, None
         path = way.path
@@ -305,8 +316,10 @@ class Navigator(DeliberativeLayer):
         ``stray_distance`` of where it was, the grid and the intended destination the same
         (the search is deterministic: it would fail again, at the same cost)."""
         failed = self._failed_for
+        rolling = self.velocity[0] > self.config.recognition.still_speed
         return (failed is not None and math.dist(failed[0], pose[:2]) < self.config.stray_distance
-                and failed[1] == self.grid.version and failed[2] == self._intended())
+                and failed[1] == self.grid.version and failed[2] == self._intended()
+                and failed[3] == rolling)
 
     def _clear(self, path: WaypointPath) -> bool:
         """Whether ``path`` keeps the footprint the planner's margin from the grid's obstacles."""

@@ -100,6 +100,7 @@ class Way:
 
 
 _FOLLOW_SPACING = 0.1  # m between the plan's poses a spline that must follow it goes through
+_FOLLOW_WINDOW = 0.5  # m of the plan either side of where a spline failed that it follows so
 
 
 class Wayfinder:
@@ -112,14 +113,15 @@ class Wayfinder:
         self.doorways = tuple(doorways)
         self.footprint: Footprint = planner.footprint
 
-    def lay(self, pose: np.ndarray, intent: Intent) -> tuple[Way | None, list[str]]:
+    def lay(self, pose: np.ndarray, intent: Intent, rolling: float = 0.0) -> tuple[Way | None, list[str]]:
         """The way for the chair at ``pose`` to the most probable destination it reaches, and
-        why the more probable ones were not taken (one line each)."""
+        why the more probable ones were not taken (one line each). ``rolling``: m the chair
+        rolls on before it could stand (the way drives forward that far first)."""
         ranked = sorted((pair for pair in intent.beliefs if pair[0].kind != "line"),
                         key=lambda pair: -pair[1])
         failures = []
         for destination, _ in ranked[:self.config.tries]:
-            way, problem = self._plan(pose, destination, intent)
+            way, problem = self._plan(pose, destination, intent, rolling)
             if way is not None:
                 return way, failures
             failures.append(f"{destination.name}: {problem}")
@@ -140,11 +142,21 @@ class Wayfinder:
 
     # --- one destination ----------------------------------------------------------------
 
-    def _plan(self, pose: np.ndarray, destination: Destination, intent: Intent) -> tuple[Way | None, str]:
+    def _plan(self, pose: np.ndarray, destination: Destination, intent: Intent,
+              rolling: float = 0.0) -> tuple[Way | None, str]:
         plan = self.planner.plan(pose, destination.position, destination.heading)
         if not plan.found:
             return None, plan.message
         runs = plan.stretches()
+        if rolling > 0.0 and runs and runs[0][0] != 1:
+            # it starts with a turn on the spot or backing, which the rolling chair would have
+            # passed by the time it stands: the way from where it can stand, if the roll is clear
+            stand = self._stand(pose, rolling)
+            if stand is not None:
+                again = self.planner.plan(stand, destination.position, destination.heading)
+                after = again.stretches() if again.found else []
+                if after and after[0][0] >= 0:
+                    plan, runs = again, after  # (one that backs from there too: the first)
         turn = None
         if runs and runs[0][0] == 0:
             turned = _turned(runs[0][1][:, 2])
@@ -168,6 +180,17 @@ class Wayfinder:
         return Way(destination, path, plan.poses, self._maneuver(pose, destination, path),
                    self._confidence(destination, plan.poses, intent), float(plan.clearance), complete,
                    turn, turns_after), ""
+
+    def _stand(self, pose: np.ndarray, rolling: float) -> np.ndarray | None:
+        """Where the chair at ``pose``, braked now, stands ``rolling`` m on along its heading,
+        if the footprint keeps the planner's margin (or no less than it keeps now) on the way."""
+        count = max(2, int(math.ceil(rolling / self.planner.config.sweep_step)) + 1)
+        s = np.linspace(0.0, rolling, count)
+        roll = np.column_stack([pose[0] + s * math.cos(pose[2]), pose[1] + s * math.sin(pose[2]),
+                                np.full(count, float(pose[2]))])
+        margin = self.planner.config.margin
+        gaps = footprint_gap(self.planner.grid, roll, 0.0, self.footprint, needed=margin)
+        return roll[-1] if np.min(gaps[1:]) >= min(margin, gaps[0]) else None
 
     def _spline(self, poses: np.ndarray) -> WaypointPath | None:
         """The DL's B-spline along a forward stretch of the plan: its poses pruned by line of
@@ -227,13 +250,28 @@ class Wayfinder:
             kept = sorted(set(kept) | set(fresh[::max(1, len(fresh) // 8)]))
         # no spline through a few way-points passes (a tight S the search drove, a turn out of
         # a corner): the spline through the plan's own poses, every _FOLLOW_SPACING, follows it
+        # where it failed (within _FOLLOW_WINDOW), the pruned way-points elsewhere (the search's
+        # centimetre wiggles, followed along a whole corridor, are heading swings the tracker
+        # takes up and the chair weaves on); failing that, everywhere
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(poses[:, :2], axis=0).T))])
         marks = np.unique(np.searchsorted(arc, np.arange(0.0, arc[-1], _FOLLOW_SPACING)))
         dense = np.append(marks[marks < len(poses) - 1], len(poses) - 1)
-        if len(dense) >= 2:
-            path, failing = checked(poses[dense, :2], c.prune_share, densify=False)
+        if len(dense) < 2:
+            return None
+        for _ in range(3):
+            if not failing.size:
+                break
+            near = np.min(np.abs(arc[dense][:, None] - arc[failing][None, :]), axis=1) <= _FOLLOW_WINDOW
+            local = sorted(set(kept) | set(dense[near].tolist()))
+            if len(local) == len(kept):
+                break
+            kept = local
+            path, failing = checked(self._filled(poses[kept, :2]), c.prune_share, densify=False)
             if not failing.size:
                 return self._regulated(path)
+        path, failing = checked(poses[dense, :2], c.prune_share, densify=False)
+        if not failing.size:
+            return self._regulated(path)
         return None
 
     def _regulated(self, path: WaypointPath) -> WaypointPath:
@@ -264,6 +302,16 @@ class Wayfinder:
                 out.append(k)
         out.append(kept[-1])
         return out
+
+    def _filled(self, vertices: np.ndarray) -> np.ndarray:
+        """``vertices`` with points every ``waypoint_spacing`` m at the most put in along their
+        longer pieces, the close ones kept (where :meth:`_densify` would merge them)."""
+        spacing = self.config.waypoint_spacing
+        points = [vertices[0]]
+        for a, b in zip(vertices[:-1], vertices[1:]):
+            count = max(1, int(math.ceil(math.dist(a, b) / spacing)))
+            points += [a + (b - a) * k / count for k in range(1, count + 1)]
+        return np.array(points)
 
     def _densify(self, vertices: np.ndarray) -> np.ndarray:
         """The polyline through ``vertices`` with points every ``waypoint_spacing`` m at the

@@ -219,7 +219,7 @@ class NavigationNode(Perception, Watchdogs, Node):
         dl = self.deliberative
         plans, failures, overrides = dl.plans, len(dl.plan_failures), dl.overrides
         arrived, approaches = dl.arrived, len(dl.approaches)
-        decision = dl.update(now, self.pose)
+        decision = dl.update(now, self.pose, self.execution.limiter.velocity)
         if decision.maneuver is not self._reported_maneuver and decision.maneuver is not None:
             self._reported_maneuver = decision.maneuver
             self.note(f"maneuver {decision.maneuver.name} (confidence {decision.confidence:.2f})")
