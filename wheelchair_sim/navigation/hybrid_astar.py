@@ -74,7 +74,9 @@ class HybridAStarConfig(StrictConfig):
     min_turning_radius: Optional[pydantic.PositiveFloat] = pydantic.Field(
         None, description="m, the tightest arc (None: nominal_pace / the profile's max_turn_rate)")
     arcs_per_side: pydantic.conint(ge=1, le=4) = pydantic.Field(
-        2, description="curvatures each way: k/arcs_per_side of the largest, k = 1..arcs_per_side")
+        4, description="curvatures each way: k/arcs_per_side of the largest, k = 1..arcs_per_side "
+                       "(the gentlest, 1.6 m, shifts the chair a few centimetres across a "
+                       "corridor: what lines it up with a gap beside a crate without backing)")
     allow_reverse: bool = pydantic.Field(True, description="whether the plan may drive backwards")
     reverse_penalty: pydantic.confloat(ge=1.0) = pydantic.Field(
         3.0, description="cost factor on the length driven backwards (≥ 1)")
