@@ -106,11 +106,9 @@ def test_a_spline_that_must_follow_the_plan_at_a_tight_spot_follows_it_only_ther
     tight spot (on the coarser lattice of two arcs a side it backs there): the spline follows
     the plan's own poses there, and the pruned way-points along the corridor before it, not
     the search's centimetre wiggles all the way (heading swings the chair weaves on)."""
-    from wheelchair_sim.navigation.hybrid_astar import HybridAStarConfig
     corridor = [wall("left", [-1, 0.75], [14, 0.75]), wall("right", [-1, -0.75], [14, -0.75]),
                 {"type": "box", "name": "crate", "x": 7.0, "y": -0.475, "size": [0.6, 0.45, 0.8]}]
-    settings = DeliberativeConfig(navigator=True, planner=HybridAStarConfig(
-        preferred_clearance=0.9, max_expansions=4000, arcs_per_side=2))
+    settings = DeliberativeConfig(navigator=True, planner={"arcs_per_side": 2})
     dl = Navigator(World.model_validate({"obstacles": corridor}), CHAIR, settings, goal=(12.0, 0.0))
     goal = next(d for d in dl.intent.fixed if d.kind == "goal")
     way, failures = dl.wayfinder.lay(np.array([1.87, 0.0, 0.0]), Intent(goal, 1.0, ((goal, 1.0),)))
@@ -120,6 +118,25 @@ def test_a_spline_that_must_follow_the_plan_at_a_tight_spot_follows_it_only_ther
     samples = way.path.samples
     corridor_part = samples[(samples[:, 0] > 2.5) & (samples[:, 0] < 4.5)]
     assert len(corridor_part) and np.ptp(corridor_part[:, 2]) < 0.03  # the spline does not
+
+
+def test_a_scenario_that_sets_one_planner_or_recognizer_field_keeps_the_layers_others():
+    """``deliberative: {planner: {arcs_per_side: 2}}`` (or ``--set``) changes that field only:
+    the layer's own 0.9 m preferred clearance and 4000-expansion budget stay, as do the
+    recognizer's 6 s horizon and threat settings, not the planner's or recognizer's bare
+    defaults."""
+    layer_defaults = DeliberativeConfig()
+    one = DeliberativeConfig.model_validate({"planner": {"arcs_per_side": 2}, "recognition": {"keep_right": 0.0}})
+    assert one.planner.arcs_per_side == 2 and one.recognition.keep_right == 0.0
+    for name in ("preferred_clearance", "max_expansions"):
+        assert getattr(one.planner, name) == getattr(layer_defaults.planner, name)
+    for name in ("horizon", "threat_time", "threat_spread"):
+        assert getattr(one.recognition, name) == getattr(layer_defaults.recognition, name)
+    assert layer_defaults.planner.preferred_clearance == 0.9 and layer_defaults.recognition.horizon == 6.0
+    scenario = load_scenario(config_path("acceptance/doorway_085.yaml"),
+                             NAVIGATOR + ("navigation.deliberative.planner.arcs_per_side=3",))
+    planner = scenario.params["navigation"].deliberative.planner  # as it runs
+    assert planner.arcs_per_side == 3 and planner.preferred_clearance == 0.9 and planner.max_expansions == 4000
 
 
 def test_bad_input_to_the_planner_is_an_outcome_not_an_exception():

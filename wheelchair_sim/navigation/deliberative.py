@@ -110,6 +110,27 @@ _SIDE = {Maneuver.AVOID_LEFT: 1.0, Maneuver.AVOID_RIGHT: -1.0, Maneuver.PASS_DOO
 MAX_MAP_CELLS = 4e7  # the largest map the layer builds (a square of 316 m at 5 cm; 160 MB a layer)
 
 
+class LayerRecognition(RecognitionConfig):
+    """The recognizer's settings as the layer runs it: its own defaults where these do not
+    differ (a scenario that sets one of its fields keeps the others as here, not as the
+    recognizer alone has them)."""
+
+    horizon: pydantic.PositiveFloat = pydantic.Field(6.0, description="s the human-only path is rolled out")
+    threat_time: pydantic.PositiveFloat = pydantic.Field(
+        4.5, description="s to collision at which a threat is even odds")
+    threat_spread: pydantic.PositiveFloat = pydantic.Field(0.75, description="s, softness of the threat")
+
+
+class LayerPlanner(HybridAStarConfig):
+    """The SE(2) planner's settings as the navigator runs it (likewise)."""
+
+    preferred_clearance: pydantic.PositiveFloat = pydantic.Field(
+        0.9, description="m of gap beyond which the soft clearance cost is nil (on open floor "
+                         "the way keeps this where it can)")
+    max_expansions: pydantic.conint(ge=1) = pydantic.Field(
+        4000, description="nodes a plan in the loop expands at most, its budget")
+
+
 class DeliberativeConfig(StrictConfig):
     """The deliberative layer's settings (lengths in m, times in s)."""
 
@@ -164,9 +185,9 @@ class DeliberativeConfig(StrictConfig):
                          "recognition, so a belief that flickers cannot swing the chair")
     confidence_step: pydantic.confloat(gt=0.0, le=0.5) = pydantic.Field(
         0.05, description="confidences are rounded to this for R_a")
-    recognition: RecognitionConfig = pydantic.Field(
-        RecognitionConfig(horizon=6.0, threat_time=4.5, threat_spread=0.75),
-        description="the recognizer, looking far enough ahead for a detour at walking pace")
+    recognition: LayerRecognition = pydantic.Field(
+        LayerRecognition(), description="the recognizer, looking far enough ahead for a detour "
+                                        "at walking pace")
     confidence: ConfidenceCurve = ConfidenceCurve()
     tracks: TrackerConfig = pydantic.Field(
         TrackerConfig(), description="the movers tracked from the lidar (obstacles sensed or both)")
@@ -188,8 +209,8 @@ class DeliberativeConfig(StrictConfig):
                          "then a push, drives on)")
     intent: IntentConfig = pydantic.Field(
         IntentConfig(), description="navigator: where the human is going, the destinations' beliefs")
-    planner: HybridAStarConfig = pydantic.Field(
-        HybridAStarConfig(preferred_clearance=0.9, max_expansions=4000),
+    planner: LayerPlanner = pydantic.Field(
+        LayerPlanner(),
         description="navigator: the footprint-aware SE(2) planner (Hybrid A*); on open floor it "
                     "keeps 0.9 m where it can (the paper's detour passes its obstacle at 0.6 m "
                     "and more); a plan in the loop expands at most 4000 nodes, its budget")
