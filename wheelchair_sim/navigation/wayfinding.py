@@ -116,7 +116,8 @@ class Wayfinder:
     def lay(self, pose: np.ndarray, intent: Intent, rolling: float = 0.0) -> tuple[Way | None, list[str]]:
         """The way for the chair at ``pose`` to the most probable destination it reaches, and
         why the more probable ones were not taken (one line each). ``rolling``: m the chair
-        rolls on before it could stand (the way drives forward that far first)."""
+        rolls on before it could stand (a way that starts by turning on the spot or backing is
+        laid from where it stands, braked, if the roll there is clear)."""
         ranked = sorted((pair for pair in intent.beliefs if pair[0].kind != "line"),
                         key=lambda pair: -pair[1])
         failures = []
@@ -318,10 +319,7 @@ class Wayfinder:
         most along its straight pieces: a spline through evenly spaced points follows the
         polyline, where one through far and near points alike overshoots."""
         spacing = self.config.waypoint_spacing
-        points = [vertices[0]]
-        for a, b in zip(vertices[:-1], vertices[1:]):
-            count = max(1, int(math.ceil(math.dist(a, b) / spacing)))
-            points += [a + (b - a) * k / count for k in range(1, count + 1)]
+        points = list(self._filled(vertices))
         # no two points much closer than the spacing (a kink): of two, the later stays
         kept = [points[0]]
         for point in points[1:]:
