@@ -3,6 +3,7 @@
 Each test drives a :class:`HumanCommand` in front of a motion limiter, as the manual drive does,
 with JOYSTICK and ESTOP frames through a real receiver on a clock the test moves (10 ms ticks)."""
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from wheelchair_sim.drive.command import HumanCommand
 from wheelchair_sim.drive.profile import DriveProfile, MotionLimiter
@@ -233,3 +234,33 @@ def test_a_limiter_let_go_from_top_speed_comes_to_a_stop(top):
         steps += 1
     assert limiter.stopped and limiter.velocity == (0.0, 0.0)
     assert steps * 0.01 < 2 * top / DriveProfile(max_forward_speed=top).deceleration + 1.0
+
+
+def _stepped(limiter: MotionLimiter, v: float, omega: float, hold: int, most: int):
+    """What stepping a copy gives: ``hold`` steps of the demand, then stops until at rest."""
+    twin = limiter.copy()
+    velocities = [twin.step(v, omega, 0.01) for _ in range(hold)]
+    for _ in range(most):
+        if twin.stopped:
+            break
+        velocities.append(twin.step(0.0, 0.0, 0.01))
+    return velocities
+
+
+@settings(max_examples=200, deadline=None)
+@given(warm=st.lists(st.tuples(st.floats(-1.5, 2.0), st.floats(-2.5, 2.5)), max_size=40),
+       demand=st.tuples(st.floats(-1.5, 2.0), st.floats(-2.5, 2.5)),
+       hold=st.integers(1, 80), most=st.integers(0, 400))
+def test_a_limiters_course_is_its_copys_steps_number_for_number(warm, demand, hold, most):
+    """The collision monitor's sweep rolls each channel out by itself (:meth:`course`): the same
+    floats as stepping a copy of the limiter, from any state (values and rates) it was driven
+    to, a channel's course kept for a second demand that shares its target; the limiter
+    itself untouched."""
+    limiter = MotionLimiter(DriveProfile())
+    for v, omega in warm:
+        limiter.step(v, omega, 0.01)
+    state = (limiter._v.value, limiter._v.rate, limiter._omega.value, limiter._omega.rate)
+    assert limiter.course(*demand, 0.01, hold, most) == _stepped(limiter, *demand, hold, most)
+    slower = (demand[0] * 0.5, demand[1])  # shares the turn's course with the first
+    assert limiter.course(*slower, 0.01, hold, most) == _stepped(limiter, *slower, hold, most)
+    assert (limiter._v.value, limiter._v.rate, limiter._omega.value, limiter._omega.rate) == state

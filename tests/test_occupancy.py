@@ -71,6 +71,21 @@ def test_clearance_is_never_more_than_the_true_distance_and_at_most_two_cell_dia
     assert grid.clearance(5.5, -0.6) == 0.0  # in the crate
 
 
+def test_the_quick_clearance_is_never_more_than_the_interpolated_one(demo):
+    """The collision monitor's "nothing near" reads one cell: never more than the
+    interpolated clearance (so never more than the true distance), and within two cell
+    diagonals of it; off the grid, what it is told."""
+    world, grid = demo
+    rng = np.random.default_rng(11)
+    x, y = rng.uniform(-0.9, 8.9, 3000), rng.uniform(-1.1, 1.1, 3000)
+    quick = np.array([grid.clearance_at_least(a, b) for a, b in zip(x, y)])
+    exact = grid.clearance(x, y)
+    assert np.all(quick <= exact + 1e-12)
+    assert np.all(quick >= exact - 4 * H - 1e-12)
+    assert np.any(quick > 0.5)  # a bound that says something
+    assert grid.clearance_at_least(-50.0, 0.0, math.inf) == math.inf
+
+
 def test_world_and_cell_conversions_invert(demo):
     _, grid = demo
     i, j = grid.to_cell(2.37, -0.41)

@@ -16,6 +16,7 @@ not jerked. This module is that profile as plain math:
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import pydantic
@@ -89,6 +90,37 @@ def wheel_speeds(v: float, omega: float, wheel_radius: float, track: float) -> t
 SETTLED = 1e-12  # of a channel's unit (m/s, rad/s): a gap this small to its target is closed
 
 
+def _follow(value: float, rate: float, target: float, dt: float, up: float, down: float,
+            jerk: float, low: float, high: float, braking: float | None) -> tuple[float, float]:
+    """One step of a jerk-limited channel at ``value`` changing at ``rate`` towards ``target``
+    (see :meth:`_Channel.follow`): its new value and rate."""
+    target = min(high, max(low, target))
+    error = target - value
+    # speeding up = moving away from zero; the profile allows less of that than braking
+    away = error * value > 0 or (value == 0 and error != 0)
+    if braking is not None and not away:
+        rate = math.copysign(min(braking, abs(error) / dt), error)
+    else:
+        limit = up if away else down
+        # the largest rate from which the jerk limit can still bring the rate to zero on
+        # target, one step's lag included: r²/(2J) + r·dt = |error|
+        reachable = jerk * (math.sqrt(dt * dt + 2 * abs(error) / jerk) - dt)
+        wanted = math.copysign(min(limit, reachable), error)
+        step = jerk * dt
+        rate += max(-step, min(step, wanted - rate))
+    new = value + rate * dt
+    on_target = (target - new) * error <= 0 or abs(target - new) <= SETTLED
+    if on_target and (braking is not None or abs(rate) <= 2 * jerk * dt):
+        # on target, and slow enough to stop changing within the jerk limit: settle there
+        # (a target that jumped towards the value is overshot and come back to instead; a
+        # gap below SETTLED is one the jerk-limited rate cannot close in floating point:
+        # √(dt² + 2|e|/J) rounds to dt, the rate to 0, and the value would stay there)
+        new, rate = target, 0.0
+    if not low <= new <= high:
+        new, rate = min(high, max(low, new)), 0.0
+    return new, rate
+
+
 class _Channel:
     """One jerk-limited channel: value, its rate, and how it may change."""
 
@@ -101,33 +133,33 @@ class _Channel:
 
     def follow(self, target: float, dt: float, braking: float | None = None) -> float:
         """Move towards ``target``; ``braking`` (a deceleration) brakes without a jerk limit."""
-        target = min(self.high, max(self.low, target))
-        error = target - self.value
-        # speeding up = moving away from zero; the profile allows less of that than braking
-        away = error * self.value > 0 or (self.value == 0 and error != 0)
-        if braking is not None and not away:
-            self.rate = math.copysign(min(braking, abs(error) / dt), error)
-        else:
-            limit = self.up if away else self.down
-            # the largest rate from which the jerk limit can still bring the rate to zero on
-            # target, one step's lag included: r²/(2J) + r·dt = |error|
-            j = self.jerk
-            reachable = j * (math.sqrt(dt * dt + 2 * abs(error) / j) - dt)
-            wanted = math.copysign(min(limit, reachable), error)
-            step = j * dt
-            self.rate += max(-step, min(step, wanted - self.rate))
-        new = self.value + self.rate * dt
-        on_target = (target - new) * error <= 0 or abs(target - new) <= SETTLED
-        if on_target and (braking is not None or abs(self.rate) <= 2 * self.jerk * dt):
-            # on target, and slow enough to stop changing within the jerk limit: settle there
-            # (a target that jumped towards the value is overshot and come back to instead; a
-            # gap below SETTLED is one the jerk-limited rate cannot close in floating point:
-            # √(dt² + 2|e|/J) rounds to dt, the rate to 0, and the value would stay there)
-            new, self.rate = target, 0.0
-        if not self.low <= new <= self.high:
-            new, self.rate = min(self.high, max(self.low, new)), 0.0
-        self.value = new
-        return new
+        self.value, self.rate = _follow(self.value, self.rate, target, dt, self.up, self.down,
+                                        self.jerk, self.low, self.high, braking)
+        return self.value
+
+    def course(self, target: float, dt: float, hold: int, most: int) -> tuple[float, ...]:
+        """The values a copy of this channel steps through following ``target`` for ``hold``
+        steps, then ``0`` until it is at rest (value and rate 0) or ``most`` steps more; this
+        one untouched."""
+        return _course(self.value, self.rate, target, dt, hold, most,
+                       self.up, self.down, self.jerk, self.low, self.high)
+
+
+@functools.lru_cache(maxsize=256)
+def _course(value: float, rate: float, target: float, dt: float, hold: int, most: int,
+            up: float, down: float, jerk: float, low: float, high: float) -> tuple[float, ...]:
+    """:meth:`_Channel.course`, a pure function of the channel's state and limits: a chair
+    cruising at a settled speed asks the collision monitor for the same course every step."""
+    values = []
+    for _ in range(hold):
+        value, rate = _follow(value, rate, target, dt, up, down, jerk, low, high, None)
+        values.append(value)
+    for _ in range(most):
+        if value == 0.0 and rate == 0.0:
+            break
+        value, rate = _follow(value, rate, 0.0, dt, up, down, jerk, low, high, None)
+        values.append(value)
+    return tuple(values)
 
 
 class MotionLimiter:
@@ -154,6 +186,25 @@ class MotionLimiter:
         for mine, its in ((self._v, twin._v), (self._omega, twin._omega)):
             its.value, its.rate = mine.value, mine.rate
         return twin
+
+    def course(self, v: float, omega: float, dt: float, hold: int, most: int) -> list[tuple[float, float]]:
+        """The velocities a copy of this limiter steps through following ``(v, ω)`` for
+        ``hold`` steps of ``dt``, then ``(0, 0)`` until :attr:`stopped` or ``most`` steps more:
+        what :meth:`step` on a :meth:`copy` gives, number for number, this one untouched.
+        The two channels are independent: each is rolled out by itself (and kept, by its
+        state and target, for the next demand that shares them)."""
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            raise ValueError(f"demand ({v!r}, {omega!r}) is not finite")
+        speeds = self._v.course(v, dt, hold, most)
+        turns = self._omega.course(omega, dt, hold, most)
+        # stepping both goes on while either moves: the one at rest stays at 0 meanwhile
+        longest = max(len(speeds), len(turns))
+        speeds = speeds + (0.0,) * (longest - len(speeds))
+        turns = turns + (0.0,) * (longest - len(turns))
+        for n in range(hold, longest + 1):
+            if speeds[n - 1] == 0.0 and turns[n - 1] == 0.0:
+                return list(zip(speeds[:n], turns[:n]))
+        return list(zip(speeds, turns))
 
     @property
     def velocity(self) -> tuple[float, float]:

@@ -110,17 +110,13 @@ class CollisionMonitor:
         the drive profile's limiter, from ``current``, follows ``(v, ω)`` for ``reaction_time``
         and then brings it to rest (jerk-limited, as a stop asked of it does): the limiter's
         own steps, every ``period``, so the chair's speed and turn rate change only as fast as
-        they can. ``current``: the execution layer's limiter (copied, its state untouched), or
-        velocities ``(v, ω)`` (m/s, rad/s) that are not changing. Poses ``_STEP`` apart (arc,
-        and turn at the footprint's reach), the first and last kept."""
-        limiter = (current.copy() if isinstance(current, MotionLimiter)
+        they can. ``current``: the execution layer's limiter (its state untouched), or
+        velocities ``(v, ω)`` (m/s, rad/s) that are not changing. Poses ``_STEP``
+        apart (arc, and turn at the footprint's reach), the first and last kept."""
+        limiter = (current if isinstance(current, MotionLimiter)
                    else MotionLimiter.moving(self.profile, *current))
+        velocities = limiter.course(v, omega, self.period, self._hold, self._brake_steps)
         dt = self.period
-        velocities = [limiter.step(v, omega, dt) for _ in range(self._hold)]
-        for _ in range(self._brake_steps):
-            if limiter.stopped:
-                break
-            velocities.append(limiter.step(0.0, 0.0, dt))
         rates = np.asarray(velocities, dtype=float).reshape(-1, 2) * dt  # m, rad per step
         x0, y0, theta0 = (float(value) for value in pose)
         theta = theta0 + np.concatenate(([0.0], np.cumsum(rates[:, 1])))
@@ -161,12 +157,14 @@ class CollisionMonitor:
         # while its acceleration is brought to zero within the jerk limit
         fastest = max(abs(v), abs(v0) + p.acceleration ** 2 / (2 * p.jerk))
         reach = fastest * c.reaction_time + stopping_distance(fastest, p.deceleration, p.jerk)
-        room = float(self.grid.clearance(x, y, math.inf))
+        room = self.grid.clearance_at_least(x, y, math.inf)
         if room >= reach + self._reach + c.slowdown_margin:
             return self._count(Verdict(v, omega, Action.PASS, room - self._reach))  # nothing near
-        now = float(self.clearance(np.asarray(pose, dtype=float)[None, :3])[0])
         asked = self._gap(pose, v, omega, current)
-        if asked >= c.slowdown_margin or asked >= now - _SAME:
+        if asked >= c.slowdown_margin:
+            return self._count(Verdict(v, omega, Action.PASS, asked))
+        now = float(self.clearance(np.asarray(pose, dtype=float)[None, :3])[0])
+        if asked >= now - _SAME:
             return self._count(Verdict(v, omega, Action.PASS, asked))
         if asked >= c.stop_margin:
             slow = self._gap(pose, v * c.slowdown_ratio, omega * c.slowdown_ratio, current)

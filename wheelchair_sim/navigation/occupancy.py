@@ -297,6 +297,19 @@ class OccupancyGrid:
         values = np.where(self.contains(x, y), values, outside)
         return float(values) if values.ndim == 0 else values
 
+    def clearance_at_least(self, x: float, y: float, outside: float = 0.0) -> float:
+        """A lower bound of :meth:`clearance` at the world position ``(x, y)`` (m), read off
+        the cell holding it without interpolating: the field changes by no more than the way
+        between cell centres, and each centre the interpolation blends lies within a cell's
+        diagonal of this one; ``outside`` off the grid. A quick "nothing near" before an
+        exact look."""
+        field = self.clearance_field
+        i = math.floor((x - self.origin[0]) / self.resolution)
+        j = math.floor((y - self.origin[1]) / self.resolution)
+        if not (0 <= i < self.shape[0] and 0 <= j < self.shape[1]):
+            return outside
+        return float(field[i, j]) - self.resolution * math.sqrt(2)
+
     def free(self, x, y) -> np.ndarray | bool:
         """Whether the chair's reference point may stand at ``(x, y)`` (m): on the grid, with
         clearance at least the inflation and above 0."""
