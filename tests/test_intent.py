@@ -71,6 +71,25 @@ def test_the_openings_are_the_stretches_of_free_ground_at_their_radius():
     assert len(at_the_t) == 2 and ys[0] < -2 and ys[-1] > 2  # both branches (the way back is behind)
 
 
+def test_an_opening_read_again_a_little_farther_on_is_the_one_it_was_until_it_has_moved_on():
+    """Down the corridor the way on is read afresh every ``opening_every``: found again within
+    ``opening_keep`` of where it was, it is that destination still (its place and its
+    cost-to-go kept); farther, a new one, and the cost-to-go of one no longer seen is let go."""
+    estimator = IntentEstimator(t_junction(), CHAIR)
+    first = estimator.openings(np.array([0.5, 0.0, 0.0]))[0]
+    estimator.field(first)
+    assert estimator.openings(np.array([1.0, 0.0, 0.0])) == [first]
+    assert estimator.openings(np.array([1.5, 0.0, 0.0])) == [first]
+    assert first in estimator._fields
+    moved_on = estimator.openings(np.array([2.0, 0.0, 0.0]))
+    assert len(moved_on) == 1 and moved_on[0] != first
+    assert moved_on[0].position[0] - first.position[0] == pytest.approx(1.5, abs=0.15)
+    assert first not in estimator._fields
+    # kept nothing: read afresh every time, as before
+    again = IntentEstimator(t_junction(), CHAIR, IntentConfig(opening_keep=0.0))
+    assert again.openings(np.array([0.5, 0.0, 0.0])) != again.openings(np.array([1.0, 0.0, 0.0]))
+
+
 def test_a_goal_the_human_drives_toward_gains_belief_and_one_driven_from_loses_it():
     grid = OccupancyGrid.from_world(World(), 0.05, covering=[(10, 0), (-10, 0)], padding=1.0)
     ahead = Destination("goal", "ahead", (10.0, 0.0))

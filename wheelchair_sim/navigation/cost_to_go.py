@@ -56,7 +56,10 @@ class FreeSpace:
             cols.append(b[both])
             mean = 0.5 * (factor[0:cx - di, j0:j1][both] + factor[di:cx, j0 + dj:j1 + dj][both])
             weights.append(self.cell * math.hypot(di, dj) * mean)
-        self.graph = coo_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))),
+        rows, cols, weights = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+        # both ways of each edge, once: the search need not make the graph symmetric each time
+        self.graph = coo_matrix((np.concatenate([weights, weights]),
+                                 (np.concatenate([rows, cols]), np.concatenate([cols, rows]))),
                                 shape=(self.count, self.count)).tocsr()
         #: Coarse cell centres along x and along y, m.
         self.xs = grid.origin[0] + self.cell * (np.arange(cx) + 0.5)
@@ -81,7 +84,7 @@ class FreeSpace:
         cell, the coarse shape; infinite off the free cells, beyond ``limit``, or unreached."""
         out = np.full(self.free.shape, np.inf)
         if seeds.size and self.count:
-            out[self.free] = dijkstra(self.graph, directed=False, indices=seeds, min_only=True, limit=limit)
+            out[self.free] = dijkstra(self.graph, directed=True, indices=seeds, min_only=True, limit=limit)
         return out
 
     def at(self, field: np.ndarray, x, y) -> np.ndarray:

@@ -70,6 +70,9 @@ class IntentConfig(StrictConfig):
         2.0, description="m beyond opening_radius within which ways that join are one opening")
     opening_every: pydantic.PositiveFloat = pydantic.Field(
         0.5, description="m the chair moves before the openings are read afresh")
+    opening_keep: pydantic.confloat(ge=0.0) = pydantic.Field(
+        1.0, description="m an opening read afresh may lie from one read before and be that "
+                         "one still (its place, and its cost-to-go, kept)")
     line_length: pydantic.PositiveFloat = pydantic.Field(
         4.0, description="m of the stick's own path taken as the human's line; the human leads "
                          "while it is free (the deliberative layer)")
@@ -202,9 +205,17 @@ class IntentEstimator:
             best = cells[int(np.argmax(score))]
             position = (round(float(space.xs[best[0]]), 3), round(float(space.ys[best[1]]), 3))
             opening = Destination("opening", f"opening ({position[0]:.1f}, {position[1]:.1f})", position)
+            # the same way on, read from a little farther along: the one it was (fewer plans
+            # to a place that moves, and its cost-to-go is known)
+            before = [d for d in self._openings if d not in self._ways_through
+                      and math.dist(d.position, position) <= c.opening_keep]
+            if before:
+                opening = min(before, key=lambda d: math.dist(d.position, position))
             openings.append(opening)
             self._ways_through[opening] = labels == label
         openings.sort(key=lambda d: math.dist(d.position, pose[:2]))
+        for gone in set(self._openings) - set(openings):
+            self._fields.pop(gone, None)  # a field is 8 bytes a cell: only the openings seen now
         self._openings = openings
         return openings
 
