@@ -159,6 +159,18 @@ def test_a_human_docking_at_the_table_is_left_to_dock_with_no_way_forced_on_him(
     assert result.node("navigation").deliberative.plans == 0
 
 
+def test_a_stick_let_go_to_clear_a_failsafe_does_not_drop_the_way_to_where_the_human_goes():
+    # the paper's obstacle with the joystick's link lost in bursts: the human lets go after
+    # each stop and pushes again, which slows the stick toward the obstacle like a human
+    # approaching it on purpose; the way to the goal he is going to is kept through them
+    result = run_scenario(load_scenario(config_path("scenarios/paper_obstacle_lossy.yaml"), NAVIGATOR))
+    report = measure(result)
+    dl = result.node("navigation").deliberative
+    assert len(report.failsafe_events) > 10  # the stops did happen
+    assert len(dl.detours) == 1, dl.detours
+    assert report.contact.collisions == 0 and report.goal.time_to_goal_s is not None
+
+
 def test_a_human_who_steers_round_the_obstacle_himself_keeps_the_lead():
     # the paper's obstacle, the human swerving round it in good time: his path is followed
     # (within 0.3 m), no plan laid over his, though the curl of each turn he ends runs into it

@@ -142,7 +142,8 @@ class Navigator(DeliberativeLayer):
         along the human's line (:meth:`human_path_free`); where it does not, the plan to
         the intended destination leads (:class:`~.wayfinding.Wayfinder`), kept to its end.
         Only the human drops it early: by slowing toward an obstacle on purpose
-        (APPROACH_OBSTACLE), or by steering at ``override_turn`` or more for ``override_time``
+        (APPROACH_OBSTACLE) when the plan is not to the destination he is going to, or by
+        steering at ``override_turn`` or more for ``override_time``
         along a path that is free. It is laid afresh when the grid changes under it, when the
         chair has strayed from it, when the guard has held the chair on it for
         ``held_replan`` s, or when it was only the first stretch of the way; all at most once
@@ -161,8 +162,11 @@ class Navigator(DeliberativeLayer):
                 if not free and t - self._last_plan >= c.replan_period:
                     self._lay(t, pose)  # the first stretch driven: the next one
                 return
-            if maneuver is Maneuver.APPROACH_OBSTACLE and (detour.way is None or detour.way.destination.kind != "dock"):
-                self.detour = None  # the human slows toward it on purpose: no way forced
+            if (maneuver is Maneuver.APPROACH_OBSTACLE and (detour.way is None or detour.way.destination.kind != "dock")
+                    and (detour.way is None or detour.way.destination != self.intent.intent.destination)):
+                # the human slows toward it on purpose: no way forced. Not a way to where he
+                # is going (a stick let go to clear a failsafe slows it as much)
+                self.detour = None
                 return
             if steering and free:
                 self.detour = None  # the human steers where it is free: theirs is the way now
