@@ -96,6 +96,46 @@ def test_door_off_a_corridor_at_a_right_angle():
     assert_sound(world, result, goal, math.pi / 2)
 
 
+def _door_off_a_corridor():
+    half = 0.75 + THICK / 2
+    return [wall("right", (-1.0, -half), (7.0, -half)),
+            wall("left_a", (-1.0, half), (3.55, half)), wall("left_b", (4.45, half), (7.0, half)),
+            *corridor("room", (4.0, half), (4.0, 4.0), 3.0), wall("room_end", (2.5, 4.0), (5.5, 4.0))]
+
+
+@pytest.mark.parametrize("heading", [None, math.pi / 2])
+def test_beside_a_door_off_a_corridor_the_way_in_is_a_turn_on_the_spot_and_straight_on(heading):
+    # The chair stands in the corridor by the door, nearer its far wall: no arc of its least
+    # radius fits between that wall and the jambs, a turn about its axle does. The shot of a
+    # chair that turns on the spot finds it at once, forwards, keeping the margin exactly.
+    goal = [4.0, 2.6]
+    world, _, _, result = plan_in(_door_off_a_corridor(), [4.0, -0.2, 0.0], goal, heading=heading)
+    assert_sound(world, result, goal, heading)
+    assert result.expansions <= 1
+    runs = [direction for direction, _ in result.stretches()]
+    assert runs == [0, 1], runs
+    assert abs(result.stretches()[0][1][-1, 2] - math.pi / 2) < 0.05  # faces the door, then drives
+
+
+@pytest.mark.parametrize("start_heading", [0.0, 0.2])
+def test_down_a_hallway_the_plan_keeps_to_its_middle(start_heading):
+    # A 2.3 m hallway: 0.825 m a side for the chair in its middle, short of the 0.9 m
+    # preferred clearance, so every pose pays a little. The soft cost must read the gaps as
+    # they are: read as the quick lower bounds that suffice for the hard margin (the centre's
+    # free disc less the farthest corner, 0.2 m here), the middle looked worse than a wall's
+    # side and the way dog-legged to 0.18 m from a wall.
+    from wheelchair_sim.navigation.deliberative import LayerPlanner
+    hall = corridor("hall", (-2.0, 0.0), (20.0, 0.0), 2.3)
+    world, _, _, result = plan_in(hall, [1.36, 0.01, start_heading], [18.0, 0.0], config=LayerPlanner(),
+                                  padding=6.0)
+    assert_sound(world, result, [18.0, 0.0])
+    exact = np.array([exact_gap(world, pose) for pose in result.poses])
+    assert np.min(exact) > 0.6, np.min(exact)
+    assert np.all(result.directions == 1)
+    along = result.poses[result.poses[:, 0] > 4.0]
+    assert np.max(np.abs(along[:, 1])) < 0.1  # in the middle, not beside a wall
+
+
 @pytest.mark.parametrize("width", [1.2, 1.5])
 def test_l_shaped_corridor(width):
     # Along x from (−1, 0) to (4, 0), then up to (4, 5): the outer walls closed.

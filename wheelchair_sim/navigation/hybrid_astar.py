@@ -45,6 +45,7 @@ from .waypoints import WaypointPath
 TWO_PI = 2.0 * math.pi
 _NEAR_GOAL = 2.0  # m within which a Reeds-Shepp shot is tried at every expansion
 _NARROW_FACTOR = 10.0  # the heuristic's cost factor through passages most likely too narrow
+_TURN_SHOT = math.pi / 4  # rad: the least turn a turn-on-the-spot shot starts with
 _SHOT_DETOUR = 1.1  # far shots only where the Dijkstra cost is within this of a straight one
 _SMOOTH_SPACING = 0.2  # m between the smoother's control points
 _SMOOTH_BEND = 0.25  # the smoother's step on its smoothness term (of the discrete Laplacian)
@@ -321,7 +322,7 @@ class HybridAStarPlanner:
         for part in (t[first], t[~first]):
             if part.size:
                 samples.append(self._rs_at(a, b, part))
-                gaps.append(self.gaps(samples[-1], cfg.margin, cfg.margin))
+                gaps.append(self.gaps(samples[-1], cfg.preferred_clearance, cfg.margin))
                 if np.min(gaps[-1]) < cfg.margin:
                     return None
         t = np.concatenate([t[first], t[~first]])
@@ -339,7 +340,7 @@ class HybridAStarPlanner:
             extra = np.concatenate([t0[n] + (t[n] - t0[n]) * np.arange(1, pieces[n]) / pieces[n]
                                     for n in np.flatnonzero(pieces > 1)])
             more = self._rs_at(a, b, extra)
-            more_gaps = self.gaps(more, cfg.margin, cfg.margin)
+            more_gaps = self.gaps(more, cfg.preferred_clearance, cfg.margin)
             if np.min(more_gaps) < cfg.margin:
                 return None
             t, poses, gaps = np.concatenate([t, extra]), np.vstack([poses, more]), np.concatenate([gaps, more_gaps])
@@ -551,7 +552,7 @@ class HybridAStarPlanner:
                 world = np.column_stack([px + c * local[:, 0] - s * local[:, 1],
                                          py + s * local[:, 0] + c * local[:, 1], pt + local[:, 2]])
                 need = floors[node]
-                gaps = self.gaps(world, cfg.margin, need)
+                gaps = self.gaps(world, cfg.preferred_clearance, need)
                 least = float(np.min(gaps))
                 if least < need:
                     continue
@@ -602,7 +603,8 @@ class HybridAStarPlanner:
 
     def _try_shots(self, pose: np.ndarray, goal: np.ndarray, heading: float | None, last: int):
         """The cheapest clear Reeds-Shepp shot from ``pose`` to the goal (at its heading, or,
-        with none, along the line to it, facing either way), as (shot, cost), or None."""
+        with none, along the line to it, facing either way), else a turn on the spot and a
+        straight line (:meth:`_turn_shot`), as (shot, cost), or None."""
         if heading is not None:
             candidates = [heading]
         else:
@@ -624,7 +626,55 @@ class HybridAStarPlanner:
             cost = self._shot_cost(pose, shot, last)
             if best is None or cost < best[1]:
                 best = (shot, cost)
+        if best is None and self.config.turn_in_place:
+            best = self._turn_shot(pose, goal, heading, last)
         return best
+
+    def _turn_shot(self, pose: np.ndarray, goal: np.ndarray, heading: float | None, last: int):
+        """Where no Reeds-Shepp curve is clear, the shot of a chair that turns on the spot:
+        turn to face the goal, drive straight to it (and turn there to its heading, if it has
+        one), as (shot, cost), or None. A door off a corridor is entered so: no arc of the
+        chair's least radius fits between the corridor's far wall and the door's jambs, a turn
+        about the axle does (``docs/planner.md``)."""
+        cfg = self.config
+        dx, dy = goal[0] - pose[0], goal[1] - pose[1]
+        length = math.hypot(dx, dy)
+        if length < 1e-6:
+            return None
+        bearing = math.atan2(dy, dx)
+        if abs(wrap(bearing - pose[2])) < _TURN_SHOT:
+            return None  # a small turn is the search's (an arc does it), not a stop to turn
+        reach = self.footprint.circumscribed_radius
+        pieces, directions, turned = [], [], 0.0
+
+        def turn(at: np.ndarray, start: float, to: float) -> None:
+            nonlocal turned
+            angle = float(wrap(to - start))
+            if abs(angle) < 1e-6:
+                return
+            count = max(1, int(math.ceil(abs(angle) * reach / cfg.sweep_step)))
+            headings = start + angle * np.arange(1, count + 1) / count
+            pieces.append(np.column_stack([np.full(count, at[0]), np.full(count, at[1]), headings]))
+            directions.append(np.zeros(count, dtype=np.int8))
+            turned += abs(angle)
+
+        turn(pose, float(pose[2]), bearing)
+        count = max(2, int(math.ceil(length / cfg.sweep_step)))
+        t = np.arange(1, count + 1) / count
+        pieces.append(np.column_stack([pose[0] + t * dx, pose[1] + t * dy, np.full(count, bearing)]))
+        directions.append(np.ones(count, dtype=np.int8))
+        if heading is not None:
+            turn(goal, bearing, heading)
+        poses, directions = np.vstack(pieces), np.concatenate(directions)
+        poses[:, 2] = wrap(poses[:, 2])
+        gaps = self.gaps(poses, cfg.preferred_clearance, cfg.margin)
+        if np.min(gaps) < cfg.margin:
+            return None
+        # (no penalty cap as on a far Reeds-Shepp shot: every way through a door pays as much;
+        # what it pays is in the cost)
+        cost = (length * (1 + cfg.clearance_weight * self._soft(gaps)) + cfg.turn_in_place_cost * turned
+                + (cfg.direction_change_penalty if last < 0 else 0.0))
+        return (poses, directions, gaps), cost
 
     def _assemble(self, end: int, poses, parent, via, g_cost, shot, expansions: int) -> SE2Plan:
         chain = []
