@@ -120,6 +120,25 @@ def test_a_spline_that_must_follow_the_plan_at_a_tight_spot_follows_it_only_ther
     assert len(corridor_part) and np.ptp(corridor_part[:, 2]) < 0.03  # the spline does not
 
 
+def test_an_obstacle_seen_whole_as_the_chair_comes_by_has_the_way_laid_afresh_round_it():
+    """A way laid round the front face of a box (all the range sensors had seen of it) keeps
+    its berth on the map it was laid on; on the map that holds the whole box it still keeps
+    the planner's margin, but not its berth, so it is laid afresh round all of it (it came
+    back to the human's line beside the box, 0.3 m off it, where 0.7 m was planned)."""
+    face = {"type": "box", "name": "face", "x": 11.75, "y": 0.0, "size": [0.1, 0.6, 0.8]}
+    whole = {"type": "box", "name": "whole", "x": 12.0, "y": 0.0, "size": [0.6, 0.6, 0.8]}
+    seen, truth = layer([face], (20.0, 0.0)), layer([whole], (20.0, 0.0))
+    goal = next(d for d in seen.intent.fixed if d.kind == "goal")
+    way, failures = seen.wayfinder.lay(np.array([6.8, 0.0, 0.0]), Intent(goal, 1.0, ((goal, 1.0),)))
+    assert way is not None, failures
+    assert way.berth > 0.5
+    assert seen.wayfinder.still_clear(way, 0.0)
+    assert not truth.wayfinder.still_clear(way, 0.0)
+    margin = truth.planner.config.margin
+    assert truth._clear(way.path)  # the margin alone would have kept it
+    assert margin < way.berth - truth.wayfinder.config.berth_give
+
+
 def test_a_scenario_that_sets_one_planner_or_recognizer_field_keeps_the_layers_others():
     """``deliberative: {planner: {arcs_per_side: 2}}`` (or ``--set``) changes that field only:
     the layer's own 0.9 m preferred clearance and 4000-expansion budget stay, as do the

@@ -47,7 +47,11 @@ class WayfindingConfig(StrictConfig):
     door_near: pydantic.PositiveFloat = pydantic.Field(
         0.5, description="m: a plan passing this close to a marked doorway's centre passes the door")
     prune_clearance: pydantic.PositiveFloat = pydantic.Field(
-        0.7, description="m: a shortcut keeps the plan's own gap to obstacles, up to this")
+        0.9, description="m: a shortcut keeps the plan's own gap to obstacles, up to this (the planner's preferred clearance: what the plan chose to keep, the spline keeps)")
+    berth_give: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.1, description="m of the berth its path was laid with (up to prune_clearance) that the "
+                         "rest of a way may lose as the map changes before it is laid afresh (a "
+                         "sensed obstacle seen whole as the chair comes by)")
     prune_give: pydantic.confloat(ge=0.0) = pydantic.Field(
         0.05, description="m a shortcut may come closer than the plan did")
     prune_share: pydantic.confloat(ge=0.0, lt=1.0) = pydantic.Field(
@@ -97,6 +101,7 @@ class Way:
     complete: bool
     turn: SpotTurn | None = None
     turns_after: bool = False
+    berth: float = 0.0  # m: the least footprint gap along ``path`` when laid, up to prune_clearance
 
 
 _FOLLOW_SPACING = 0.1  # m between the plan's poses a spline that must follow it goes through
@@ -131,15 +136,18 @@ class Wayfinder:
         return None, failures
 
     def still_clear(self, way: Way, progress: float) -> bool:
-        """Whether the rest of ``way``'s path (from ``progress`` m on) keeps the planner's margin
-        on the grid as it stands now."""
+        """Whether the rest of ``way``'s path (from ``progress`` m on) keeps, on the grid as it
+        stands now, the berth it was laid with less ``berth_give`` (and the planner's margin):
+        an obstacle sensed only in part when the way was laid, and seen whole as the chair
+        comes by, has the way laid afresh round all of it."""
         path = way.path.path
         s = np.arange(progress, path.length, self.planner.grid.resolution)
         if s.size == 0:
             return True
         margin = min(self.planner.config.margin, way.clearance)  # a way out of a tight start keeps less
-        gaps = footprint_gap(self.planner.grid, path.configurations(s), 0.0, self.footprint, needed=margin)
-        return bool(np.min(gaps) >= margin)
+        needed = max(margin, way.berth - self.config.berth_give)
+        gaps = footprint_gap(self.planner.grid, path.configurations(s), 0.0, self.footprint, needed=needed)
+        return bool(np.min(gaps) >= needed)
 
     # --- one destination ----------------------------------------------------------------
 
@@ -180,7 +188,16 @@ class Wayfinder:
         complete = len(stretches) == 1
         return Way(destination, path, plan.poses, self._maneuver(pose, destination, path),
                    self._confidence(destination, plan.poses, intent), float(plan.clearance), complete,
-                   turn, turns_after), ""
+                   turn, turns_after, self._berth(path)), ""
+
+    def _berth(self, path: WaypointPath) -> float:
+        """The least footprint gap (m) along ``path`` on the grid, up to ``prune_clearance``."""
+        cap = self.config.prune_clearance
+        s = np.arange(0.0, path.path.length, self.planner.grid.resolution)
+        if s.size == 0:
+            return 0.0
+        gaps = footprint_gap(self.planner.grid, path.path.configurations(s), 0.0, self.footprint, needed=cap)
+        return float(min(cap, np.min(gaps)))
 
     def _stand(self, pose: np.ndarray, rolling: float) -> np.ndarray | None:
         """Where the chair at ``pose``, braked now, stands ``rolling`` m on along its heading,
