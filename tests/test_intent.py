@@ -140,6 +140,19 @@ def test_fixed_destinations_are_the_goal_the_docks_and_both_sides_of_each_doorwa
     assert route == (Destination("route", "route's end", (5.0, 5.0)),)
 
 
+def test_a_doorway_side_lies_where_the_chair_fits_or_is_none():
+    # a door at x = 6 passed along +x: the far side's 1.5 m lands in a wall (the chair fits
+    # only from 1.0 m out), the near side fits nowhere on its way in
+    world = World.model_validate({"targets": [
+        {"type": "doorway", "name": "door", "x": 6.0, "y": 0.0, "theta": 0.0, "width": 0.9}]})
+    def fits(x, y):
+        return 6.0 < x <= 7.0 or x < 4.0
+
+    destinations = fixed_destinations(None, None, world.targets, IntentConfig(door_beyond=1.5), fits=fits)
+    assert [(d.name, d.position) for d in destinations] == [("door (far side)", (7.0, 0.0))]
+    assert len(fixed_destinations(None, None, world.targets, IntentConfig(door_beyond=1.5))) == 2
+
+
 def test_a_prior_for_a_kind_of_destination_that_does_not_exist_is_refused_by_name():
     with pytest.raises(ValueError, match="unknown destination kind.*goall"):
         IntentConfig(priors={"goall": 2.0})

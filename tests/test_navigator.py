@@ -36,6 +36,17 @@ def test_a_0_85_m_doorway_on_the_line_is_passed_where_the_detour_layer_stops_sho
     assert detour_layer.contact.collisions == 0 and detour_layer.goal.time_to_goal_s is None
 
 
+def test_out_of_a_corridor_through_a_door_in_its_side_wall_forwards():
+    """A 0.9 m door off a 1.5 m corridor, the human pushing on and steering into it: the way
+    in is a turn on the spot abreast of the door, from the one band of the corridor where the
+    turn fits, and the chair stands there before it turns (rolled past, no way on but
+    backwards, which a human pushing forward does not drive)."""
+    report = acceptance("doorway_from_corridor", NAVIGATOR)
+    assert report.contact.collisions == 0
+    assert report.goal.time_to_goal_s is not None
+    assert report.judgement.passed, [r.text for r in report.judgement.failed()]
+
+
 def test_a_human_turning_into_the_hallway_wall_neither_touches_it_nor_swings():
     report = acceptance("hostile_turn_into_wall", NAVIGATOR)
     assert report.contact.collisions == 0 and report.contact.min_clearance_m > 0.1
@@ -116,7 +127,10 @@ def test_a_spline_that_must_follow_the_plan_at_a_tight_spot_follows_it_only_ther
     search = way.poses[(way.poses[:, 0] > 2.5) & (way.poses[:, 0] < 4.5)]
     assert np.ptp(search[:, 2]) > 0.1  # the search wiggles there
     samples = way.path.samples
-    corridor_part = samples[(samples[:, 0] > 2.5) & (samples[:, 0] < 4.5)]
+    # along the corridor, short of the tight S at the stretch's end (0.45 m), the 0.5 m before
+    # it where the spline follows the plan's poses, and the next way-point's reach (0.5 m)
+    tight = samples[-1, 0] - 1.5
+    corridor_part = samples[(samples[:, 0] > 2.5) & (samples[:, 0] < tight)]
     assert len(corridor_part) and np.ptp(corridor_part[:, 2]) < 0.03  # the spline does not
 
 

@@ -129,6 +129,11 @@ class LayerPlanner(HybridAStarConfig):
                          "the way keeps this where it can)")
     max_expansions: pydantic.conint(ge=1) = pydantic.Field(
         4000, description="nodes a plan in the loop expands at most, its budget")
+    reverse_penalty: pydantic.confloat(ge=1.0) = pydantic.Field(
+        10.0, description="cost factor on the length driven backwards: a human pushing forward "
+                          "does not back, so a way forward is worth a long way round")
+    direction_change_penalty: pydantic.confloat(ge=0.0) = pydantic.Field(
+        3.0, description="m of cost for each change between forward and reverse")
 
 
 class DeliberativeConfig(StrictConfig):

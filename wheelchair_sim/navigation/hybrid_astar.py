@@ -46,6 +46,8 @@ TWO_PI = 2.0 * math.pi
 _NEAR_GOAL = 2.0  # m within which a Reeds-Shepp shot is tried at every expansion
 _NARROW_FACTOR = 10.0  # the heuristic's cost factor through passages most likely too narrow
 _TURN_SHOT = math.pi / 4  # rad: the least turn a turn-on-the-spot shot starts with
+_TURN_SHOT_REACH = 2.0  # m a turn-on-the-spot shot may drive straight on before it turns
+_TURN_SHOT_NEAR = 0.1  # m either side of abreast of the goal it also tries turning at
 _SHOT_DETOUR = 1.1  # far shots only where the Dijkstra cost is within this of a straight one
 _SMOOTH_SPACING = 0.2  # m between the smoother's control points
 _SMOOTH_BEND = 0.25  # the smoother's step on its smoothness term (of the discrete Laplacian)
@@ -427,17 +429,22 @@ class HybridAStarPlanner:
                        f"is {gap:.3f} m from an obstacle; the plan keeps {cfg.margin:.3f} m")
                 return SE2Plan(Outcome.GOAL_BLOCKED, f"the chair does not fit at the goal {at} heading "
                                                      f"{math.degrees(heading):.0f}°: the footprint {how}")
-        else:
-            bins = np.arange(cfg.heading_bins) * TWO_PI / cfg.heading_bins
-            poses = np.column_stack([np.full_like(bins, goal[0]), np.full_like(bins, goal[1]), bins])
-            if np.max(self.gaps(poses, needed=cfg.margin)) < cfg.margin:
-                return SE2Plan(Outcome.GOAL_BLOCKED, f"the chair fits at the goal {at} at no heading "
-                                                     f"(the footprint comes within {cfg.margin:.2f} m "
-                                                     "of an obstacle at every one)")
+        elif not self.fits_at(goal[0], goal[1]):
+            return SE2Plan(Outcome.GOAL_BLOCKED, f"the chair fits at the goal {at} at no heading "
+                                                 f"(the footprint comes within {cfg.margin:.2f} m "
+                                                 "of an obstacle at every one)")
         self._obstacle_heuristic(goal)
         if not np.isfinite(self._h_obstacle(start[0], start[1], start[2])):
             return SE2Plan(Outcome.UNREACHABLE, self._walled_in_message(start, goal))
         return None
+
+    def fits_at(self, x: float, y: float) -> bool:
+        """Whether the footprint keeps the margin at ``(x, y)`` at some heading (of the
+        search's heading bins)."""
+        cfg = self.config
+        bins = np.arange(cfg.heading_bins) * TWO_PI / cfg.heading_bins
+        poses = np.column_stack([np.full_like(bins, x), np.full_like(bins, y), bins])
+        return bool(np.max(self.gaps(poses, needed=cfg.margin)) >= cfg.margin)
 
     def _walled_in_message(self, start: np.ndarray, goal: np.ndarray) -> str:
         """Which end is shut in: the one whose free region (for the inscribed disc) is smaller."""
@@ -632,49 +639,98 @@ class HybridAStarPlanner:
 
     def _turn_shot(self, pose: np.ndarray, goal: np.ndarray, heading: float | None, last: int):
         """Where no Reeds-Shepp curve is clear, the shot of a chair that turns on the spot:
-        turn to face the goal, drive straight to it (and turn there to its heading, if it has
-        one), as (shot, cost), or None. A door off a corridor is entered so: no arc of the
+        straight on along its heading (not at all, or to abreast of the goal, ±``_TURN_SHOT_NEAR``),
+        turn there to face the goal, drive straight to it (and turn there to its heading, if it
+        has one), as (shot, cost), or None. A door off a corridor is entered so: no arc of the
         chair's least radius fits between the corridor's far wall and the door's jambs, a turn
-        about the axle does (``docs/planner.md``)."""
+        about the axle does, from a spot abreast of the door (``docs/planner.md``)."""
         cfg = self.config
-        dx, dy = goal[0] - pose[0], goal[1] - pose[1]
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        if heading is None:
+            abreast = (goal[0] - pose[0]) * c + (goal[1] - pose[1]) * s  # the goal's foot on the heading
+        else:  # where the heading's line meets the line the goal is entered along
+            gc, gs = math.cos(heading), math.sin(heading)
+            cross = c * gs - s * gc
+            abreast = (((goal[0] - pose[0]) * gs - (goal[1] - pose[1]) * gc) / cross
+                       if abs(cross) > 1e-6 else -1.0)
+        ons = [0.0] + [d for d in (abreast, abreast - _TURN_SHOT_NEAR, abreast + _TURN_SHOT_NEAR)
+                       if _TURN_SHOT_NEAR / 2 <= d <= _TURN_SHOT_REACH]
+        run = None
+        for on in ons:
+            if on > 0.0:
+                if run is None:  # the straight run on, as far as it keeps the margin
+                    far = max(ons)
+                    count = max(1, int(math.ceil(far / cfg.sweep_step)))
+                    along = far * np.arange(1, count + 1) / count
+                    run = np.column_stack([pose[0] + along * c, pose[1] + along * s, np.full(count, pose[2])])
+                    run_gaps = self.gaps(run, cfg.preferred_clearance, cfg.margin)
+                    short = np.flatnonzero(run_gaps < cfg.margin)
+                    clear_to = along[short[0] - 1] if short.size and short[0] > 0 else (0.0 if short.size else far)
+                if on > clear_to + 1e-9:
+                    continue
+                k = int(np.searchsorted(along, on - 1e-9))
+                at = run[k].copy()
+                prefix, prefix_gaps = run[:k + 1], run_gaps[:k + 1]
+            else:
+                at, prefix, prefix_gaps = pose, pose[None, :0].reshape(0, 3), np.empty(0)
+            shot = self._turn_and_line(at, goal, heading)
+            if shot is None:
+                continue
+            poses, directions, gaps, turned, length = shot
+            poses = np.vstack([prefix, poses])
+            directions = np.concatenate([np.ones(len(prefix), dtype=np.int8), directions])
+            gaps = np.concatenate([prefix_gaps, gaps])
+            driven = length + (float(np.hypot(*(at[:2] - pose[:2]))) if len(prefix) else 0.0)
+            # (no penalty cap as on a far Reeds-Shepp shot: every way through a door pays as
+            # much; what it pays is in the cost)
+            cost = (driven * (1 + cfg.clearance_weight * self._soft(gaps)) + cfg.turn_in_place_cost * turned
+                    + (cfg.direction_change_penalty if last < 0 else 0.0))
+            return (poses, directions, gaps), cost
+        return None
+
+    def _turn_and_line(self, at: np.ndarray, goal: np.ndarray, heading: float | None):
+        """Turn on the spot at ``at`` to face the goal, straight to it, turn to ``heading`` (if
+        any): (poses, directions, gaps, radians turned, metres driven) if every pose keeps the
+        margin and the turn is ``_TURN_SHOT`` at least (a smaller one is an arc's), else None."""
+        cfg = self.config
+        dx, dy = goal[0] - at[0], goal[1] - at[1]
         length = math.hypot(dx, dy)
         if length < 1e-6:
             return None
         bearing = math.atan2(dy, dx)
-        if abs(wrap(bearing - pose[2])) < _TURN_SHOT:
+        if abs(wrap(bearing - at[2])) < _TURN_SHOT:
             return None  # a small turn is the search's (an arc does it), not a stop to turn
         reach = self.footprint.circumscribed_radius
         pieces, directions, turned = [], [], 0.0
 
-        def turn(at: np.ndarray, start: float, to: float) -> None:
+        def turn(where: np.ndarray, start: float, to: float) -> None:
             nonlocal turned
             angle = float(wrap(to - start))
             if abs(angle) < 1e-6:
                 return
             count = max(1, int(math.ceil(abs(angle) * reach / cfg.sweep_step)))
             headings = start + angle * np.arange(1, count + 1) / count
-            pieces.append(np.column_stack([np.full(count, at[0]), np.full(count, at[1]), headings]))
+            pieces.append(np.column_stack([np.full(count, where[0]), np.full(count, where[1]), headings]))
             directions.append(np.zeros(count, dtype=np.int8))
             turned += abs(angle)
 
-        turn(pose, float(pose[2]), bearing)
+        turn(at, float(at[2]), bearing)
         count = max(2, int(math.ceil(length / cfg.sweep_step)))
         t = np.arange(1, count + 1) / count
-        pieces.append(np.column_stack([pose[0] + t * dx, pose[1] + t * dy, np.full(count, bearing)]))
+        pieces.append(np.column_stack([at[0] + t * dx, at[1] + t * dy, np.full(count, bearing)]))
         directions.append(np.ones(count, dtype=np.int8))
         if heading is not None:
             turn(goal, bearing, heading)
         poses, directions = np.vstack(pieces), np.concatenate(directions)
         poses[:, 2] = wrap(poses[:, 2])
+        first = np.zeros(len(poses), dtype=bool)
+        first[3::4] = first[-1] = True  # every 4th pose first: most that fail, fail there
+        if np.min(self.gaps(poses[first], cfg.margin, cfg.margin)) < cfg.margin:
+            return None
         gaps = self.gaps(poses, cfg.preferred_clearance, cfg.margin)
         if np.min(gaps) < cfg.margin:
             return None
-        # (no penalty cap as on a far Reeds-Shepp shot: every way through a door pays as much;
-        # what it pays is in the cost)
-        cost = (length * (1 + cfg.clearance_weight * self._soft(gaps)) + cfg.turn_in_place_cost * turned
-                + (cfg.direction_change_penalty if last < 0 else 0.0))
-        return (poses, directions, gaps), cost
+        return poses, directions, gaps, turned, length
 
     def _assemble(self, end: int, poses, parent, via, g_cost, shot, expansions: int) -> SE2Plan:
         chain = []

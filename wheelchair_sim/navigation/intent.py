@@ -45,6 +45,8 @@ from .occupancy import OccupancyGrid
 from .recognition import ctrv_path
 
 
+_DOOR_NEAREST = 0.5  # m from a doorway the nearest a destination on either side of it lies
+_DOOR_STEP = 0.05  # m: the steps from door_beyond toward it in which one is sought
 KINDS = ("goal", "route", "dock", "doorway", "opening", "line")  # the kinds of destination
 
 
@@ -313,10 +315,13 @@ class IntentEstimator:
         return self.intent
 
 
-def fixed_destinations(goal, route_end, targets, config: IntentConfig | None = None) -> tuple[Destination, ...]:
+def fixed_destinations(goal, route_end, targets, config: IntentConfig | None = None,
+                       fits=None) -> tuple[Destination, ...]:
     """The destinations a scenario names: its ``goal`` (or else its route's end, ``(x, y)``
-    m), its docks (their places) and its doorways (``door_beyond`` m past each, on the side
-    away from where the chair starts, the origin)."""
+    m), its docks (their places) and its doorways (each side, ``door_beyond`` m from it, or
+    nearer, down to ``_DOOR_NEAREST``, where the chair fits there: ``fits(x, y)``, true when
+    not given; a side where it fits nowhere is none: a door off a corridor has no near side
+    1.5 m back, in the corridor's far wall)."""
     c = config or IntentConfig()
     out = []
     if goal is not None:
@@ -329,7 +334,10 @@ def fixed_destinations(goal, route_end, targets, config: IntentConfig | None = N
         elif isinstance(target, Doorway):
             across = np.array([math.cos(target.theta), math.sin(target.theta)])
             for sense, side in ((1.0, "far"), (-1.0, "near")):
-                point = np.array([target.x, target.y]) + sense * c.door_beyond * across
-                out.append(Destination("doorway", f"{target.name} ({side} side)",
-                                       (round(float(point[0]), 3), round(float(point[1]), 3))))
+                for beyond in np.arange(c.door_beyond, _DOOR_NEAREST - 1e-9, -_DOOR_STEP):
+                    point = np.array([target.x, target.y]) + sense * beyond * across
+                    if fits is None or fits(float(point[0]), float(point[1])):
+                        out.append(Destination("doorway", f"{target.name} ({side} side)",
+                                               (round(float(point[0]), 3), round(float(point[1]), 3))))
+                        break
     return tuple(out)

@@ -67,7 +67,8 @@ class Navigator(DeliberativeLayer):
         self.planner = HybridAStarPlanner(self.grid, self.footprint, c.planner, self.profile)
         route_end = tuple(route.path.waypoints[-1]) if route is not None else None
         self.intent = IntentEstimator(self.grid, chair, c.intent,
-                                      fixed_destinations(goal, route_end, world.targets, c.intent))
+                                      fixed_destinations(goal, route_end, world.targets, c.intent,
+                                                         fits=self.planner.fits_at))
         self.wayfinder = Wayfinder(self.planner, self.intent, c.wayfinding,
                                    tuple(t for t in world.targets if isinstance(t, Doorway)))
 
@@ -123,7 +124,7 @@ class Navigator(DeliberativeLayer):
                 self.intent.update(t, pose, self._demand, line_free=free)
                 self._intended_at = t
             self._steer(t, pose, maneuver, free)
-            stop = self._come_in(t, pose)
+            stop = self._come_in(t, pose) or self._stretch_end()
         detour = self.detour
         if detour is not None:
             return detour.maneuver, detour.confidence, detour.path, stop
@@ -156,7 +157,7 @@ class Navigator(DeliberativeLayer):
         if detour is not None:
             progress = detour.path.locate(pose[0], pose[1])
             steering = self._steering_since is not None and t - self._steering_since >= c.override_time
-            if progress >= detour.rejoin_progress:
+            if progress >= detour.rejoin_progress and not self._standing_to_turn(detour, progress):
                 self._end_detour()
                 detour = None
                 if not free and t - self._last_plan >= c.replan_period:
@@ -201,6 +202,23 @@ class Navigator(DeliberativeLayer):
         if t - self._last_plan >= c.replan_period and not self._same_as_failed(pose):
             self._last_plan = t
             self._lay(t, pose)
+
+    def _standing_to_turn(self, detour: Detour, progress: float) -> bool:
+        """Whether the chair is still coming to rest at the end of a way's path that a turn on
+        the spot or a reverse stretch follows (the way on is laid once it stands there: laid
+        from a rolling chair, it would start where the chair stands braked, past the spot)."""
+        return (detour.way is not None and not detour.way.complete
+                and self.velocity[0] > self.config.recognition.still_speed
+                and progress < detour.path.path.length - 0.01)
+
+    def _stretch_end(self) -> tuple[float, float] | None:
+        """Where the way's path ends when a turn on the spot or a reverse stretch follows it
+        (the chair must stand there, not roll on past the one spot the turn fits), else None."""
+        detour = self.detour
+        if detour is None or detour.way is None or detour.way.complete or isinstance(detour.path, SpotTurn):
+            return None
+        end = detour.path.goal
+        return (float(end[0]), float(end[1]))
 
     def _turn(self, t: float, pose: np.ndarray, detour: Detour, free: bool) -> None:
         """The turn on the spot before a way's path: done, the path leads; the human steering

@@ -104,6 +104,7 @@ class Way:
     berth: float = 0.0  # m: the least footprint gap along ``path`` when laid, up to prune_clearance
 
 
+_SERVE_LEAST = 0.5  # m: the least way a place served must be come nearer over
 _FOLLOW_SPACING = 0.1  # m between the plan's poses a spline that must follow it goes through
 _FOLLOW_WINDOW = 0.5  # m of the plan either side of where a spline failed that it follows so
 
@@ -393,18 +394,24 @@ class Wayfinder:
         ``serve_length`` m by ``serve_ratio`` of the way at least."""
         c = self.config
         steps = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(poses[:, :2], axis=0).T))])
-        first = poses[steps <= c.serve_length]
-        start, end, length = first[0, :2], first[-1, :2], float(min(steps[-1], c.serve_length))
+        within = steps <= c.serve_length
+        first, driven = poses[within], steps[within]
         space, served = self.intent.space, 0.0
         for candidate, belief in intent.beliefs:
             if candidate == destination:
                 served += belief
             elif candidate.kind == "opening":
                 served += belief if self.intent.leads_through(candidate, poses[:, :2]) else 0.0
-            elif candidate.kind != "line" and length > 0.0:
+            elif candidate.kind != "line" and len(first) > 1:
+                # up to where the first metres come nearest it (a place they pass by, or reach,
+                # serves as well as one they end short of)
                 field = self.intent.field(candidate)
-                gain = float(space.at(field, start[0], start[1]) - space.at(field, end[0], end[1]))
-                if math.isfinite(gain) and gain >= c.serve_ratio * length:
+                to_go = space.at(field, first[:, 0], first[:, 1])
+                if not np.isfinite(to_go[0]):
+                    continue
+                nearest = int(np.argmin(np.where(np.isfinite(to_go), to_go, np.inf)))
+                way = max(float(driven[nearest]), _SERVE_LEAST)
+                if to_go[0] - to_go[nearest] >= c.serve_ratio * way:
                     served += belief
         return min(1.0, served)
 
