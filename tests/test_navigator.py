@@ -153,6 +153,20 @@ def test_an_obstacle_seen_whole_as_the_chair_comes_by_has_the_way_laid_afresh_ro
     assert margin < way.berth - truth.wayfinder.config.berth_give
 
 
+def test_a_goal_ahead_on_the_line_is_arrived_at_along_it():
+    """Round the paper's obstacle to the goal 13 m ahead on the chair's line: the way's path
+    ends heading along the line (the human pushing on past the goal drives on along it), not
+    at the angle the way back from round the obstacle left it at (0.17 rad)."""
+    dl = layer([{"type": "box", "name": "obstacle", "x": 12.0, "y": 0.0, "size": [0.6, 0.6, 0.8]}], (20.0, 0.0))
+    goal = next(d for d in dl.intent.fixed if d.kind == "goal")
+    way, failures = dl.wayfinder.lay(np.array([6.8, 0.0, 0.0]), Intent(goal, 1.0, ((goal, 1.0),)))
+    assert way is not None and way.complete, failures
+    end = way.path.path.configurations(np.array([way.path.path.length]))[0]
+    assert math.dist(end[:2], (20.0, 0.0)) < 0.15
+    assert abs(end[2]) < 0.12, end
+    assert way.clearance > 0.5
+
+
 def test_a_scenario_that_sets_one_planner_or_recognizer_field_keeps_the_layers_others():
     """``deliberative: {planner: {arcs_per_side: 2}}`` (or ``--set``) changes that field only:
     the layer's own 0.9 m preferred clearance and 4000-expansion budget stay, as do the

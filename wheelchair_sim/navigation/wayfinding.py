@@ -79,6 +79,9 @@ class WayfindingConfig(StrictConfig):
                           "turns so first (less: its forward path starts along the turned heading)")
     spot_turn_rate: pydantic.PositiveFloat = pydantic.Field(
         0.8, description="rad/s of a turn on the spot at a full push (in proportion below)")
+    line_tolerance: pydantic.confloat(ge=0.0) = pydantic.Field(
+        0.5, description="m off the chair's line ahead within which a goal is arrived at along "
+                         "the line (the human pushes on along it past the goal)")
     straight_tolerance: pydantic.PositiveFloat = pydantic.Field(
         0.15, description="m off the human's straight line a plan may stray and still keep to it")
 
@@ -104,6 +107,7 @@ class Way:
     berth: float = 0.0  # m: the least footprint gap along ``path`` when laid, up to prune_clearance
 
 
+_ARRIVE_LEADS = (1.0, 0.4)  # m before its end: the plan's poses a spline that must arrive at its heading keeps
 _SERVE_LEAST = 0.5  # m: the least way a place served must be come nearer over
 _FOLLOW_SPACING = 0.1  # m between the plan's poses a spline that must follow it goes through
 _FOLLOW_WINDOW = 0.5  # m of the plan either side of where a spline failed that it follows so
@@ -154,7 +158,17 @@ class Wayfinder:
 
     def _plan(self, pose: np.ndarray, destination: Destination, intent: Intent,
               rolling: float = 0.0) -> tuple[Way | None, str]:
-        plan = self.planner.plan(pose, destination.position, destination.heading)
+        heading = destination.heading
+        if heading is None and destination.kind in ("goal", "route") and self._on_line(pose, destination):
+            # a goal ahead on the chair's line is arrived at along it: the human, pushing on
+            # past it, drives on along his line, not at the angle the way round left him at
+            plan = self.planner.plan(pose, destination.position, float(pose[2]))
+            if plan.found:
+                heading = float(pose[2])
+            else:
+                plan = self.planner.plan(pose, destination.position, None)
+        else:
+            plan = self.planner.plan(pose, destination.position, heading)
         if not plan.found:
             return None, plan.message
         runs = plan.stretches()
@@ -181,7 +195,8 @@ class Wayfinder:
         if direction < 0:
             return None, ("it is reachable backwards only: back out first (the plan starts with "
                           f"{np.sum(np.hypot(*np.diff(poses[:, :2], axis=0).T)):.1f} m in reverse)")
-        path = self._spline(poses)
+        # (a way that ends at a heading arrives at it: the spline keeps the plan's last metre)
+        path = self._spline(poses, arrive=heading is not None and len(stretches) == 1)
         if path is None:
             return None, "no smooth path along the plan keeps the margin"
         index = next(k for k, run in enumerate(runs) if run[1] is poses)
@@ -200,6 +215,12 @@ class Wayfinder:
         gaps = footprint_gap(self.planner.grid, path.path.configurations(s), 0.0, self.footprint, needed=cap)
         return float(min(cap, np.min(gaps)))
 
+    def _on_line(self, pose: np.ndarray, destination: Destination) -> bool:
+        """Whether ``destination`` lies ahead on the chair's line (within ``line_tolerance``)."""
+        dx, dy = destination.position[0] - pose[0], destination.position[1] - pose[1]
+        c, s = math.cos(pose[2]), math.sin(pose[2])
+        return dx * c + dy * s > 0.0 and abs(-dx * s + dy * c) <= self.config.line_tolerance
+
     def _stand(self, pose: np.ndarray, rolling: float) -> np.ndarray | None:
         """Where the chair at ``pose``, braked now, stands ``rolling`` m on along its heading,
         if the footprint keeps the planner's margin (or no less than it keeps now) on the way."""
@@ -211,7 +232,7 @@ class Wayfinder:
         gaps = footprint_gap(self.planner.grid, roll, 0.0, self.footprint, needed=margin)
         return roll[-1] if np.min(gaps[1:]) >= min(margin, gaps[0]) else None
 
-    def _spline(self, poses: np.ndarray) -> WaypointPath | None:
+    def _spline(self, poses: np.ndarray, arrive: bool = False) -> WaypointPath | None:
         """The DL's B-spline along a forward stretch of the plan: its poses pruned by line of
         sight (from each way-point, the farthest later pose the straight way to which keeps the
         footprint as clear as the plan kept it there, up to ``prune_clearance``: the spline
@@ -229,6 +250,10 @@ class Wayfinder:
         plan_gaps = np.minimum(footprint_gap(grid, poses, 0.0, self.footprint, needed=c.prune_clearance),
                                c.prune_clearance)
         kept = self._prune(poses, plan_gaps)
+        if arrive:
+            arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(poses[:, :2], axis=0).T))])
+            leads = {int(np.searchsorted(arc, arc[-1] - lead)) for lead in _ARRIVE_LEADS}
+            kept = sorted(set(kept) | {k for k in leads if 0 < k < len(poses) - 1})
 
         def checked(vertices, share=0.0, densify=True):
             """The spline through ``vertices`` (densified), and the plan's poses it comes too
