@@ -167,6 +167,29 @@ def test_a_goal_ahead_on_the_line_is_arrived_at_along_it():
     assert way.clearance > 0.5
 
 
+def test_a_way_whose_first_stretch_ends_in_a_turn_goes_on_though_the_human_path_is_free():
+    """A way to a room off a corridor: forward to abreast of its door, a turn on the spot, in.
+    Standing at the end of the first stretch, the human pushing on with his stick straight,
+    his own path (along the corridor) is free, yet the rest of the way is laid: a straight
+    stick there means go on, not off along the heading the stretch ended at (in a BARN field
+    the chair drove out of the field so, 47 m off the goal's line)."""
+    corridor = [wall("right", [-1.0, -0.8], [14.0, -0.8]), wall("left_a", [-1.0, 0.8], [5.55, 0.8]),
+                wall("left_b", [6.45, 0.8], [14.0, 0.8]), wall("room_w", [3.45, 0.75], [3.45, 4.95]),
+                wall("room_e", [8.55, 0.75], [8.55, 4.95]), wall("room_n", [3.4, 4.9], [8.6, 4.9])]
+    dl = layer(corridor, (6.0, 3.3))
+    goal = next(d for d in dl.intent.fixed if d.kind == "goal")
+    dl.intent.intent = Intent(goal, 1.0, ((goal, 1.0),))
+    dl._lay(0.0, np.array([4.2, 0.0, 0.0]))
+    way = dl.detour.way
+    assert way is not None and way.turns_after and not way.complete
+    end = way.path.path.configurations(np.array([way.path.path.length]))[0]
+    dl.velocity = (0.0, 0.0)
+    assert dl.human_path_free(end)  # along the corridor, his stick straight
+    dl._steer(2.0, end, None, True)
+    assert dl.plans == 2 and dl.detour is not None
+    assert dl.detour.way.destination == goal  # the rest of the way, into the room
+
+
 def test_a_scenario_that_sets_one_planner_or_recognizer_field_keeps_the_layers_others():
     """``deliberative: {planner: {arcs_per_side: 2}}`` (or ``--set``) changes that field only:
     the layer's own 0.9 m preferred clearance and 4000-expansion budget stay, as do the

@@ -62,6 +62,7 @@ class Navigator(DeliberativeLayer):
         self._curled = False  # whether that path turns (a curl, not a straight push)
         self._not_free_since: float | None = None  # since when his path has not been free
         self._intended_at = -math.inf  # when the intent was last updated (s)
+        self._way_on = False  # a way's first stretch was driven and the way goes on: lay the rest
         super().__init__(world, chair, settings, level, route, goal, active)
         self.profile = profile or DriveProfile()
         self.planner = HybridAStarPlanner(self.grid, self.footprint, c.planner, self.profile)
@@ -158,10 +159,15 @@ class Navigator(DeliberativeLayer):
             progress = detour.path.locate(pose[0], pose[1])
             steering = self._steering_since is not None and t - self._steering_since >= c.override_time
             if progress >= detour.rejoin_progress and not self._standing_to_turn(detour, progress):
+                # the first stretch driven: the next one, if the way goes on (a turn on the
+                # spot or a reverse stretch follows: the human pushing on, his stick straight,
+                # means go on along it, not off along the heading the stretch ended at), or
+                # if his own path is not free
+                self._way_on = detour.way is not None and not detour.way.complete
                 self._end_detour()
                 detour = None
-                if not free and t - self._last_plan >= c.replan_period:
-                    self._lay(t, pose)  # the first stretch driven: the next one
+                if (not free or self._way_on) and t - self._last_plan >= c.replan_period:
+                    self._lay(t, pose)
                 return
             if (maneuver is Maneuver.APPROACH_OBSTACLE and (detour.way is None or detour.way.destination.kind != "dock")
                     and (detour.way is None or detour.way.destination != self.intent.intent.destination)):
@@ -190,7 +196,9 @@ class Navigator(DeliberativeLayer):
             return
         if self.approach is not None or self.arrived is not None:
             return  # the way in to the goal is clear: what lies beyond the goal is not in the way
-        if free:
+        if free and self._way_on and self._steering_since is not None and t - self._steering_since >= c.override_time:
+            self._way_on = False  # he steers where it is free: his is the way now
+        if free and not self._way_on:
             self.no_way = None
             self._not_free_since = None
             return
@@ -315,6 +323,7 @@ class Navigator(DeliberativeLayer):
         rolling = stopping_distance(v, p.deceleration, p.jerk) if v > self.config.recognition.still_speed else 0.0
         way, failures = self.wayfinder.lay(pose, self.intent.intent, rolling)
         self.plans += 1
+        self._way_on = False
         for message in failures:
             self._failed(t, message)
         if way is None:
