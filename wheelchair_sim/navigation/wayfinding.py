@@ -108,7 +108,6 @@ class Way:
 
 
 _ARRIVE_LEADS = (1.0, 0.4)  # m before its end: the plan's poses a spline that must arrive at its heading keeps
-_CHORD_TURN = 0.3  # rad the first shortcut may leave the chair's heading by
 _SERVE_LEAST = 0.5  # m: the least way a place served must be come nearer over
 _FOLLOW_SPACING = 0.1  # m between the plan's poses a spline that must follow it goes through
 _FOLLOW_WINDOW = 0.5  # m of the plan either side of where a spline failed that it follows so
@@ -387,8 +386,6 @@ class Wayfinder:
                 a, b = poses[anchor, :2], poses[probe, :2]
                 length = math.dist(a, b)
                 heading = math.atan2(b[1] - a[1], b[0] - a[0])
-                if anchor == 0 and abs(math.remainder(heading - poses[0, 2], 2 * math.pi)) > _CHORD_TURN:
-                    break  # the first leaves along the chair's heading: else the spline kinks at once
                 t = np.linspace(0.0, 1.0, max(2, int(math.ceil(length / 0.1)) + 1))
                 line = np.column_stack([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), np.full_like(t, heading)])
                 needed = float(np.min(gaps[anchor:probe + 1])) - c.prune_give
