@@ -308,7 +308,7 @@ class HybridAStarPlanner:
         """The Reeds-Shepp path from ``pose`` to ``goal`` ([x, y, θ]) as (poses (n, 3) after
         ``pose``, directions (n,), gaps (n,)) when the footprint keeps the margin along it, else None."""
         cfg = self.config
-        a, b, out = self._rs_a, self._rs_b, self._rs_out
+        a, b = self._rs_a, self._rs_b
         a.setX(pose[0]); a.setY(pose[1]); a.setYaw(pose[2])  # noqa: E702
         b.setX(goal[0]); b.setY(goal[1]); b.setYaw(goal[2])  # noqa: E702
         length = self._rs.distance(a, b)
