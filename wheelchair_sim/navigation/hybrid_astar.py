@@ -672,7 +672,7 @@ class HybridAStarPlanner:
                 at = run[k].copy()
                 prefix, prefix_gaps = run[:k + 1], run_gaps[:k + 1]
             else:
-                at, prefix, prefix_gaps = pose, pose[None, :0].reshape(0, 3), np.empty(0)
+                at, prefix, prefix_gaps = pose, np.empty((0, 3)), np.empty(0)
             shot = self._turn_and_line(at, goal, heading)
             if shot is None:
                 continue

@@ -155,15 +155,15 @@ class Navigator(DeliberativeLayer):
         if detour is not None and isinstance(detour.path, SpotTurn):
             self._turn(t, pose, detour, free)
             return
+        steering = self._steering_since is not None and t - self._steering_since >= c.override_time
         if detour is not None:
             progress = detour.path.locate(pose[0], pose[1])
-            steering = self._steering_since is not None and t - self._steering_since >= c.override_time
             if progress >= detour.rejoin_progress and not self._standing_to_turn(detour, progress):
                 # the first stretch driven: the next one, if the way goes on (a turn on the
                 # spot or a reverse stretch follows: the human pushing on, his stick straight,
                 # means go on along it, not off along the heading the stretch ended at), or
                 # if his own path is not free
-                self._way_on = detour.way is not None and not detour.way.complete
+                self._way_on = _goes_on(detour)
                 self._end_detour()
                 detour = None
                 if (not free or self._way_on) and t - self._last_plan >= c.replan_period:
@@ -196,7 +196,7 @@ class Navigator(DeliberativeLayer):
             return
         if self.approach is not None or self.arrived is not None:
             return  # the way in to the goal is clear: what lies beyond the goal is not in the way
-        if free and self._way_on and self._steering_since is not None and t - self._steering_since >= c.override_time:
+        if free and self._way_on and steering:
             self._way_on = False  # he steers where it is free: his is the way now
         if free and not self._way_on:
             self.no_way = None
@@ -215,15 +215,14 @@ class Navigator(DeliberativeLayer):
         """Whether the chair is still coming to rest at the end of a way's path that a turn on
         the spot or a reverse stretch follows (the way on is laid once it stands there: laid
         from a rolling chair, it would start where the chair stands braked, past the spot)."""
-        return (detour.way is not None and not detour.way.complete
-                and self.velocity[0] > self.config.recognition.still_speed
+        return (_goes_on(detour) and self.velocity[0] > self.config.recognition.still_speed
                 and progress < detour.path.path.length - 0.01)
 
     def _stretch_end(self) -> tuple[float, float] | None:
         """Where the way's path ends when a turn on the spot or a reverse stretch follows it
         (the chair must stand there, not roll on past the one spot the turn fits), else None."""
         detour = self.detour
-        if detour is None or detour.way is None or detour.way.complete or isinstance(detour.path, SpotTurn):
+        if detour is None or not _goes_on(detour) or isinstance(detour.path, SpotTurn):
             return None
         end = detour.path.goal
         return (float(end[0]), float(end[1]))
@@ -382,3 +381,8 @@ class Navigator(DeliberativeLayer):
             return min(self.config.guard_margin, max(self.config.authority_margin, self._path_gap - 0.03))
         return self.config.guard_margin
 
+
+def _goes_on(detour: Detour) -> bool:
+    """Whether ``detour`` is a way's first stretch that the way goes on from (a turn on the
+    spot or a reverse stretch follows it)."""
+    return detour.way is not None and not detour.way.complete

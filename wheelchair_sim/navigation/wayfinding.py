@@ -145,14 +145,9 @@ class Wayfinder:
         stands now, the berth it was laid with less ``berth_give`` (and the planner's margin):
         an obstacle sensed only in part when the way was laid, and seen whole as the chair
         comes by, has the way laid afresh round all of it."""
-        path = way.path.path
-        s = np.arange(progress, path.length, self.planner.grid.resolution)
-        if s.size == 0:
-            return True
         margin = min(self.planner.config.margin, way.clearance)  # a way out of a tight start keeps less
         needed = max(margin, way.berth - self.config.berth_give)
-        gaps = footprint_gap(self.planner.grid, path.configurations(s), 0.0, self.footprint, needed=needed)
-        return bool(np.min(gaps) >= needed)
+        return self._least_gap(way.path, progress, needed) >= needed
 
     # --- one destination ----------------------------------------------------------------
 
@@ -209,11 +204,17 @@ class Wayfinder:
     def _berth(self, path: WaypointPath) -> float:
         """The least footprint gap (m) along ``path`` on the grid, up to ``prune_clearance``."""
         cap = self.config.prune_clearance
-        s = np.arange(0.0, path.path.length, self.planner.grid.resolution)
+        least = self._least_gap(path, 0.0, cap)
+        return 0.0 if math.isinf(least) else min(cap, least)
+
+    def _least_gap(self, path: WaypointPath, progress: float, needed: float) -> float:
+        """The least footprint gap (m) along ``path`` from ``progress`` m on, every grid cell,
+        exact up to ``needed`` (inf on an empty stretch)."""
+        s = np.arange(progress, path.path.length, self.planner.grid.resolution)
         if s.size == 0:
-            return 0.0
-        gaps = footprint_gap(self.planner.grid, path.path.configurations(s), 0.0, self.footprint, needed=cap)
-        return float(min(cap, np.min(gaps)))
+            return math.inf
+        gaps = footprint_gap(self.planner.grid, path.path.configurations(s), 0.0, self.footprint, needed=needed)
+        return float(np.min(gaps))
 
     def _on_line(self, pose: np.ndarray, destination: Destination) -> bool:
         """Whether ``destination`` lies ahead on the chair's line (within ``line_tolerance``)."""
@@ -434,7 +435,7 @@ class Wayfinder:
                 to_go = space.at(field, first[:, 0], first[:, 1])
                 if not np.isfinite(to_go[0]):
                     continue
-                nearest = int(np.argmin(np.where(np.isfinite(to_go), to_go, np.inf)))
+                nearest = int(np.argmin(to_go))  # (off the free ground: inf, never nearest)
                 way = max(float(driven[nearest]), _SERVE_LEAST)
                 if to_go[0] - to_go[nearest] >= c.serve_ratio * way:
                     served += belief
